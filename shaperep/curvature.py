@@ -1,0 +1,94 @@
+"""Curvature estimates: Gaussian curvature per vertex, principal curvatures per vertex and face.
+
+Regularisation is always *relative*: ε is a fraction of the median of the quantity it guards,
+so a mesh scaled by β gets an ε scaled like the curvature itself and every curvature-derived
+weight stays scale invariant.
+
+Units: curvatures of a mesh in length unit L are in L⁻¹ (principal) or L⁻² (Gaussian).
+"""
+
+from __future__ import annotations
+
+import igl
+import numpy as np
+
+from shaperep.errors import MethodError
+from shaperep.mesh import Mesh, boundary_loops
+from shaperep.operators import face_frames, voronoi_areas
+
+GAUSSIAN_ESTIMATORS = ("angle-defect", "quadric")
+DEFAULT_EPS = 1e-2
+DEFAULT_RADIUS = 3
+
+
+def angle_defect_gaussian(mesh: Mesh) -> np.ndarray:
+    """Pointwise Gaussian curvature K_i = (2π − Σθ) / a_i (π − Σθ on the boundary), shape (n,).
+
+    a_i are the mixed Voronoi areas. Summed with the areas this satisfies Gauss–Bonnet exactly:
+    Σ a_i K_i = 2π χ (closed) or 2π χ − Σ_boundary (geodesic curvature) for open meshes.
+    """
+    defect = np.asarray(igl.gaussian_curvature(mesh.vertices, mesh.faces), dtype=np.float64)
+    loops = boundary_loops(mesh.faces)
+    if loops:
+        defect[np.concatenate(loops)] -= np.pi
+    return defect / voronoi_areas(mesh)
+
+
+def principal_curvatures(mesh: Mesh, radius: int = DEFAULT_RADIUS):
+    """Per-vertex principal curvatures by quadric fitting (``igl.principal_curvature``).
+
+    Returns (d1 (n, 3), d2 (n, 3), k1 (n,), k2 (n,)): directions and signed curvatures with
+    k1 ≥ k2 (libigl's order: d1 is the maximal direction). ``radius`` is the fitting ring size
+    in units of the average edge length.
+    """
+    try:
+        d1, d2, k1, k2, _ = igl.principal_curvature(mesh.vertices, mesh.faces, radius)
+    except Exception as exc:
+        raise MethodError(f"principal curvature fit failed ({exc})") from None
+    k1, k2 = np.asarray(k1, dtype=np.float64), np.asarray(k2, dtype=np.float64)
+    if not (np.all(np.isfinite(k1)) and np.all(np.isfinite(k2))):
+        raise MethodError("principal curvature fit produced non-finite values")
+    return np.asarray(d1), np.asarray(d2), k1, k2
+
+
+def gaussian_curvature(mesh: Mesh, estimator: str = "angle-defect",
+                       radius: int = DEFAULT_RADIUS) -> np.ndarray:
+    """Gaussian curvature per vertex (n,), in L⁻², by ``angle-defect`` or ``quadric`` (κ1κ2)."""
+    if estimator == "angle-defect":
+        return angle_defect_gaussian(mesh)
+    if estimator == "quadric":
+        _, _, k1, k2 = principal_curvatures(mesh, radius)
+        return k1 * k2
+    raise MethodError(f"Gaussian curvature estimator must be one of {GAUSSIAN_ESTIMATORS}, "
+                      f"got {estimator!r}")
+
+
+def regularised_abs(values: np.ndarray, eps: float = DEFAULT_EPS) -> np.ndarray:
+    """|x| + ε·median|x|: a positive weight; ε = 0 is allowed only where no value is zero."""
+    if eps < 0:
+        raise MethodError(f"ε must be ≥ 0, got {eps}")
+    magnitude = np.abs(np.asarray(values, dtype=np.float64))
+    weight = magnitude + eps * float(np.median(magnitude))
+    if not np.all(weight > 0):
+        raise MethodError(
+            f"{int((weight <= 0).sum())} vertices have zero curvature weight (flat regions with "
+            f"ε = {eps}); use ε > 0"
+        )
+    return weight
+
+
+def face_shape_operators(mesh: Mesh, radius: int = DEFAULT_RADIUS,
+                         frames: np.ndarray | None = None) -> np.ndarray:
+    """Shape operator of every face in its tangent frame, shape (m, 2, 2), symmetric, in L⁻¹.
+
+    The vertex curvature tensors κ1 d1 d1ᵀ + κ2 d2 d2ᵀ (quadric fit) are averaged over the
+    face's three corners and projected onto the face frame (``operators.face_frames``).
+    """
+    if frames is None:
+        frames = face_frames(mesh)
+    d1, d2, k1, k2 = principal_curvatures(mesh, radius)
+    tensors = (k1[:, None, None] * d1[:, :, None] * d1[:, None, :]
+               + k2[:, None, None] * d2[:, :, None] * d2[:, None, :])
+    face_tensor = tensors[mesh.faces].mean(axis=1)  # (m, 3, 3)
+    shape = np.einsum("mai,mab,mbj->mij", frames, face_tensor, frames)
+    return 0.5 * (shape + np.transpose(shape, (0, 2, 1)))
