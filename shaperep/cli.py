@@ -37,7 +37,8 @@ def _alpha(text: str) -> float | str:
     try:
         return float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1] or 'auto', got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected a number in [0, 1] or 'auto', got {text!r}") from None
 
 
 def _add_mesh_options(p: argparse.ArgumentParser) -> None:

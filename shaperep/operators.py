@@ -30,7 +30,9 @@ def adjacency(mesh: Mesh) -> sp.csr_matrix:
     return a
 
 
-def graph_laplacian(mesh: Mesh, variant: str = "combinatorial") -> tuple[sp.csr_matrix, sp.csr_matrix]:
+def graph_laplacian(
+    mesh: Mesh, variant: str = "combinatorial"
+) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Connectivity-only Laplacian as a (stiffness, mass) pair.
 
     ``combinatorial``: L = D − A with identity mass (Euclidean-orthonormal basis).
@@ -38,7 +40,8 @@ def graph_laplacian(mesh: Mesh, variant: str = "combinatorial") -> tuple[sp.csr_
     ``symmetric``: I − D^(-1/2) A D^(-1/2) with identity mass.
     """
     if variant not in GRAPH_VARIANTS:
-        raise MethodError(f"graph Laplacian variant must be one of {GRAPH_VARIANTS}, got {variant!r}")
+        raise MethodError(
+            f"graph Laplacian variant must be one of {GRAPH_VARIANTS}, got {variant!r}")
     a = adjacency(mesh)
     degree = np.asarray(a.sum(axis=1)).ravel()
     n = mesh.n_vertices

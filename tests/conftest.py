@@ -1,0 +1,40 @@
+"""Shared fixtures: small procedural meshes (no files), and the mirror of real meshes."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from shaperep.mesh import Mesh, load_mesh
+
+REPO = Path(__file__).resolve().parents[1]
+DEFAULT_MIRROR = REPO.parent / "shared" / "meshes"
+
+
+@pytest.fixture(scope="session")
+def sphere3() -> Mesh:
+    """Bumpy icosphere, 642 vertices (large enough for the sparse solver)."""
+    return load_mesh("procedural:bumpy-sphere:3")
+
+
+@pytest.fixture(scope="session")
+def sphere2() -> Mesh:
+    """Bumpy icosphere, 162 vertices (dense solver)."""
+    return load_mesh("procedural:bumpy-sphere:2")
+
+
+@pytest.fixture(scope="session")
+def barbell() -> Mesh:
+    return load_mesh("procedural:barbell:1")
+
+
+@pytest.fixture(scope="session")
+def mirror() -> Path:
+    """The local mesh mirror; tests needing it are skipped when it is absent."""
+    path = Path(os.environ.get("SHAPEREP_MESH_DIR", DEFAULT_MIRROR))
+    if not (path / "horse" / "horse_ref.obj").is_file():
+        pytest.skip(f"no mesh mirror at {path} (set SHAPEREP_MESH_DIR)")
+    os.environ["SHAPEREP_MESH_DIR"] = str(path)
+    return path
