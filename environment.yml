@@ -1,0 +1,19 @@
+# Conda users: `conda env create -f environment.yml && conda activate shaperep && pip install -e . --no-deps`
+# Keep in step with pyproject.toml [project.dependencies] (tests/test_packaging.py checks it).
+name: shaperep
+channels:
+  - conda-forge
+dependencies:
+  - python=3.11
+  - numpy>=1.26
+  - scipy>=1.11
+  - libigl>=2.6
+  - pandas>=2.1
+  - matplotlib>=3.8
+  - snakemake>=9
+  - pooch>=1.8
+  - pytest>=8
+  - threadpoolctl>=3.2
+  - jsonschema>=4
+  - pyyaml>=6
+  - pip
