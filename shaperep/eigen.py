@@ -7,11 +7,18 @@ are deterministic. Small problems (n ≤ ``DENSE_LIMIT`` or k ≥ n − 1) use d
 Every returned :class:`Eigenbasis` has eigenvalues ascending, eigenvectors M-orthonormal (checked
 to ``ORTHONORMALITY_TOL``), a deterministic sign (largest-magnitude entry positive) and the
 maximum relative residual. Further solvers register in :data:`SOLVERS`.
+
+The default solver is ``"sliced"`` (:mod:`shaperep.fast_eigen`): band-by-band shift-invert,
+several times faster than the baseline at equal accuracy for a diagonal mass (falls back to the
+baseline for a non-diagonal one); see docs/performance.md. BLAS/LAPACK threads are pinned to
+``SHAPEREP_BLAS_THREADS`` (default 1) during a solve, so parallel workflow jobs do not
+oversubscribe the cores.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -21,6 +28,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from threadpoolctl import threadpool_limits
 
 from shaperep.errors import NumericalError
 from shaperep.io import atomic_path
@@ -195,9 +203,33 @@ def solve_arpack(stiffness, mass, k: int) -> tuple[np.ndarray, np.ndarray]:
         raise NumericalError(f"factorisation of S − σM failed ({exc})") from None
 
 
+def solve_sliced(stiffness, mass, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Fast engine: band-by-band shift-invert (diagonal mass), else the baseline."""
+    from shaperep.fast_eigen import sliced_eigsh
+
+    if not _is_diagonal(mass):
+        return solve_arpack(stiffness, mass, k)
+    try:
+        return sliced_eigsh(stiffness, mass.diagonal(), k, default_shift(stiffness, mass))
+    except spla.ArpackNoConvergence as exc:
+        raise NumericalError(f"ARPACK did not converge in a band: {len(exc.eigenvalues)} "
+                             "eigenpairs found") from None
+    except RuntimeError as exc:
+        raise NumericalError(f"factorisation of S − σM failed ({exc})") from None
+
+
+def blas_threads() -> int:
+    """Threads for BLAS/LAPACK during a solve: ``SHAPEREP_BLAS_THREADS`` (default 1)."""
+    try:
+        return max(1, int(os.environ.get("SHAPEREP_BLAS_THREADS", "1")))
+    except ValueError:
+        return 1
+
+
 Solver = Callable[[sp.spmatrix, sp.spmatrix, int], tuple[np.ndarray, np.ndarray]]
-SOLVERS: dict[str, Solver] = {"arpack": solve_arpack, "dense": solve_dense}
-DEFAULT_SOLVER = "arpack"
+SOLVERS: dict[str, Solver] = {"arpack": solve_arpack, "dense": solve_dense,
+                              "sliced": solve_sliced}
+DEFAULT_SOLVER = "sliced"
 
 
 def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None) -> Eigenbasis:
@@ -210,7 +242,8 @@ def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None) -> Eige
         name = "dense"
     if name not in SOLVERS:
         raise NumericalError(f"unknown eigen solver {name!r}; known: {', '.join(SOLVERS)}")
-    start = time.perf_counter()
-    lam, phi = SOLVERS[name](stiffness, mass, k)
-    seconds = time.perf_counter() - start
-    return finalise(stiffness, mass, lam, phi, name, seconds)
+    with threadpool_limits(limits=blas_threads()):
+        start = time.perf_counter()
+        lam, phi = SOLVERS[name](stiffness, mass, k)
+        seconds = time.perf_counter() - start
+        return finalise(stiffness, mass, lam, phi, name, seconds)

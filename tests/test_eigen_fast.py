@@ -1,0 +1,74 @@
+"""The fast engine (band-by-band shift-invert) against the ARPACK/SuperLU baseline."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import methods
+from shaperep import eigen
+from shaperep.fast_eigen import sliced_eigsh
+from shaperep.mesh import load_mesh
+from shaperep.pipeline import build_basis, scores
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return load_mesh("procedural:bumpy-sphere:4")  # 2562 vertices
+
+
+@pytest.fixture(scope="module")
+def problem(sphere):
+    method = methods.get("interpolated")
+    stiffness, mass = method.build(sphere, **method.resolve({"alpha": 0.5}))
+    return sp.csr_matrix(stiffness), sp.csr_matrix(mass)
+
+
+@pytest.fixture(scope="module")
+def baseline(problem):
+    return eigen.solve_eigenbasis(*problem, 80, solver="arpack")
+
+
+def test_default_solver_is_the_fast_engine():
+    assert eigen.DEFAULT_SOLVER == "sliced"
+    assert "arpack" in eigen.SOLVERS
+
+
+@pytest.mark.parametrize("band", [12, 30, 80])
+def test_bands_match_baseline_eigenvalues(problem, baseline, band):
+    stiffness, mass = problem
+    lam, phi = sliced_eigsh(stiffness, mass.diagonal(), 80, eigen.default_shift(stiffness, mass),
+                            band=band)
+    fast = eigen.finalise(stiffness, mass, lam, phi, "sliced", 0.0)
+    ref = baseline.eigenvalues
+    assert fast.k == 80
+    assert abs(fast.eigenvalues[0]) < 1e-8 * ref[-1]  # the constant mode
+    np.testing.assert_allclose(fast.eigenvalues[1:], ref[1:], rtol=1e-9, atol=0)
+    assert fast.residual < 1e-8
+    # same invariant subspace: |Φ_fastᵀ M Φ_ref| is orthogonal up to round-off
+    overlap = fast.eigenvectors.T @ (mass @ baseline.eigenvectors)
+    s = np.linalg.svd(overlap[:79, :79], compute_uv=False)
+    assert s.min() > 1 - 1e-6
+
+
+def test_default_path_reports_solver_and_matches(problem, baseline):
+    fast = eigen.solve_eigenbasis(*problem, 80)
+    assert fast.solver == "sliced"
+    np.testing.assert_allclose(fast.eigenvalues[1:], baseline.eigenvalues[1:], rtol=1e-9)
+
+
+def test_fast_and_baseline_give_the_same_mse(sphere):
+    k = 60
+    values = []
+    for solver in ("arpack", "sliced"):
+        basis = build_basis(sphere, "interpolated", k, {"alpha": 0.3}, solver)
+        values.append(scores(sphere, basis, [k], "metric", "area")[k])
+    assert values[0] > 0
+    assert values[1] == pytest.approx(values[0], rel=1e-7)
+
+
+def test_non_diagonal_mass_falls_back_to_baseline(sphere):
+    method = methods.get("lbo")
+    stiffness, mass = method.build(sphere, **method.resolve({"mass": "full"}))
+    fast = eigen.solve_eigenbasis(stiffness, mass, 10, solver="sliced")
+    ref = eigen.solve_eigenbasis(stiffness, mass, 10, solver="arpack")
+    np.testing.assert_allclose(fast.eigenvalues[1:], ref.eigenvalues[1:], rtol=1e-10)
