@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import warnings
 from collections.abc import Sequence
@@ -16,12 +17,13 @@ from typing import Any
 import methods
 from shaperep import data, procedural
 from shaperep.conventions import CONVENTIONS, DEFAULT_CONVENTIONS, get_conventions
-from shaperep.errors import ShapeRepError
+from shaperep.errors import NumericalError, ShapeRepError
 from shaperep.mesh import COMPONENT_POLICIES, NORMALISATIONS, load_mesh
 from shaperep.pipeline import build_basis, resolve_params, run_mse
 from shaperep.projection import MEASURES, PROJECTIONS
 
 EXIT_USER_ERROR = 2
+EXIT_INTERNAL_ERROR = 3
 
 
 def _parse_param(text: str) -> tuple[str, str]:
@@ -166,6 +168,9 @@ def cmd_mse(args: argparse.Namespace) -> None:
     result = run_mse(mesh, args.method, args.k, alpha="auto" if args.alpha == "auto" else None,
                      params=params, projection=projection, measure=measure,
                      solver=args.solver, progress=progress)
+    if not math.isfinite(result.mse):
+        raise NumericalError(f"{result.measure} error is not finite ({result.mse}) for "
+                             f"{result.method} k={result.k}")
     out = {**result.as_dict(), "conventions": conventions.name}
     if args.json:
         print(json.dumps(out))
@@ -197,12 +202,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         COMMANDS[args.command](args)
     except ShapeRepError as exc:
-        print(f"shaperep: error: {exc}", file=sys.stderr)
+        print(f"shaperep: error: {_with_context(args, str(exc))}", file=sys.stderr)
         return EXIT_USER_ERROR
     except (OSError, MemoryError) as exc:
-        print(f"shaperep: error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        text = f"{type(exc).__name__}: {exc}"
+        print(f"shaperep: error: {_with_context(args, text)}", file=sys.stderr)
         return EXIT_USER_ERROR
+    except Exception as exc:  # a bug: still one line, but a distinct exit status
+        text = f"internal error ({type(exc).__name__}: {exc}); please report it"
+        print(f"shaperep: error: {_with_context(args, text)}", file=sys.stderr)
+        return EXIT_INTERNAL_ERROR
     return 0
+
+
+def _with_context(args: argparse.Namespace, message: str) -> str:
+    """One line naming the file (if the message does not already) and the job that failed."""
+    message = " ".join(message.split())
+    mesh = getattr(args, "mesh", None)
+    if mesh is None or str(mesh) in message:
+        return message
+    job = args.command
+    if getattr(args, "method", None):
+        job += f" --method {args.method} --k {args.k}"
+    return f"{mesh}: {message} [job: {job}]"
 
 
 if __name__ == "__main__":

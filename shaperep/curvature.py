@@ -9,6 +9,8 @@ Units: curvatures of a mesh in length unit L are in L⁻¹ (principal) or L⁻²
 
 from __future__ import annotations
 
+import warnings
+
 import igl
 import numpy as np
 
@@ -19,6 +21,11 @@ from shaperep.operators import face_frames, voronoi_areas
 GAUSSIAN_ESTIMATORS = ("angle-defect", "quadric")
 DEFAULT_EPS = 1e-2
 DEFAULT_RADIUS = 3
+ZERO_DEFECT = 1e-12  # radians: angle defects below this are round-off and set to 0
+
+
+class CurvatureWarning(UserWarning):
+    """A documented fallback in curvature regularisation (e.g. median |K| = 0)."""
 
 
 def angle_defect_gaussian(mesh: Mesh) -> np.ndarray:
@@ -31,6 +38,9 @@ def angle_defect_gaussian(mesh: Mesh) -> np.ndarray:
     loops = boundary_loops(mesh.faces)
     if loops:
         defect[np.concatenate(loops)] -= np.pi
+    # Angle defects at round-off level (flat and developable regions) are exactly zero, so that
+    # "K = 0 on a flat region" is decided reliably by :func:`regularised_abs`.
+    defect[np.abs(defect) <= ZERO_DEFECT] = 0.0
     return defect / voronoi_areas(mesh)
 
 
@@ -64,15 +74,32 @@ def gaussian_curvature(mesh: Mesh, estimator: str = "angle-defect",
 
 
 def regularised_abs(values: np.ndarray, eps: float = DEFAULT_EPS) -> np.ndarray:
-    """|x| + ε·median|x|: a positive weight; ε = 0 is allowed only where no value is zero."""
+    """|x| + ε·median|x|: a positive weight; ε = 0 is allowed only where no value is zero.
+
+    Where more than half the values are zero (mostly flat meshes, e.g. a cube) the median is 0
+    and would give no floor at all; the floor is then ε·mean|x| (with a warning). Values that
+    are all zero (a flat or developable surface) have no curvature scale: that is an error.
+    """
     if eps < 0:
         raise MethodError(f"ε must be ≥ 0, got {eps}")
     magnitude = np.abs(np.asarray(values, dtype=np.float64))
-    weight = magnitude + eps * float(np.median(magnitude))
+    if not np.all(np.isfinite(magnitude)):
+        raise MethodError(f"{int((~np.isfinite(magnitude)).sum())} vertices have non-finite "
+                          "curvature")
+    if not np.any(magnitude > 0):
+        raise MethodError("Gaussian curvature is zero at every vertex (flat or developable "
+                          "surface): the |K|-weighted metric is degenerate; use lbo")
+    reference = float(np.median(magnitude))
+    if reference == 0 and eps > 0:
+        reference = float(magnitude.mean())
+        warnings.warn(f"median |K| is 0 ({int((magnitude == 0).sum())} of {magnitude.size} "
+                      f"vertices are flat): ε is taken relative to the mean |K| instead",
+                      CurvatureWarning, stacklevel=2)
+    weight = magnitude + eps * reference
     if not np.all(weight > 0):
         raise MethodError(
-            f"{int((weight <= 0).sum())} vertices have zero curvature weight (flat regions with "
-            f"ε = {eps}); use ε > 0"
+            f"{int((weight <= 0).sum())} vertices have zero curvature weight (K = 0 on flat "
+            f"regions with ε = {eps}): the mass matrix would be singular; use ε > 0"
         )
     return weight
 
