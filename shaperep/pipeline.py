@@ -93,11 +93,17 @@ def run_mse(
     start = time.perf_counter()
     samples: list[dict[str, Any]] = []
     if alpha == "auto":
-        def evaluate(a: float) -> float:
-            basis = build_basis(mesh, method_name, k, {**params, "alpha": a}, solver)
-            return scores(mesh, basis, [k], projection, measure)[k]
+        from shaperep.alpha_fast import search_alpha_subspace, worth_subspace
 
-        found = search_alpha(evaluate, progress=progress)
+        if worth_subspace(mesh.n_vertices, k):  # few full solves, approximate curve samples
+            found = search_alpha_subspace(mesh, method_name, k, params, projection=projection,
+                                          measure=measure, solver=solver, progress=progress)
+        else:  # small problems: every sample an exact (dense) solve
+            def evaluate(a: float) -> float:
+                basis = build_basis(mesh, method_name, k, {**params, "alpha": a}, solver)
+                return scores(mesh, basis, [k], projection, measure)[k]
+
+            found = search_alpha(evaluate, progress=progress)
         samples = [asdict(s) for s in found.samples]
         params["alpha"] = found.alpha
     elif alpha is not None:

@@ -72,3 +72,22 @@ def test_non_diagonal_mass_falls_back_to_baseline(sphere):
     fast = eigen.solve_eigenbasis(stiffness, mass, 10, solver="sliced")
     ref = eigen.solve_eigenbasis(stiffness, mass, 10, solver="arpack")
     np.testing.assert_allclose(fast.eigenvalues[1:], ref.eigenvalues[1:], rtol=1e-10)
+
+
+def test_subspace_alpha_search_few_solves_and_exact_winner(sphere):
+    from shaperep.alpha_fast import search_alpha_subspace
+
+    k = 40
+    found = search_alpha_subspace(sphere, "interpolated", k)
+    stages = [s.stage for s in found.samples]
+    exact = [s for s in found.samples if s.stage != "approx"]
+    assert 3 <= len(exact) <= 8
+    assert stages.count("approx") >= 10
+    assert found.mse == min(s.mse for s in exact)
+    # the winner's error is exact: recompute it with the baseline solver
+    basis = build_basis(sphere, "interpolated", k, {"alpha": found.alpha}, "arpack")
+    assert scores(sphere, basis, [k], "metric", "area")[k] == pytest.approx(found.mse, rel=1e-7)
+    # approximate samples track the exact curve closely (Rayleigh–Ritz in 2k dimensions)
+    probe = next(s for s in found.samples if s.stage == "approx")
+    basis = build_basis(sphere, "interpolated", k, {"alpha": probe.alpha}, "arpack")
+    assert probe.mse == pytest.approx(scores(sphere, basis, [k], "metric", "area")[k], rel=0.05)
