@@ -1,0 +1,186 @@
+"""Eigen engine and α-search benchmark: baseline (ARPACK shift-invert + SuperLU) vs ours.
+
+Run from the repository root (see docs/performance.md):
+
+    SHAPEREP_MESH_DIR=/work/shared/meshes /work/venv/bin/python benchmarks/bench_eigen.py \
+        --repeats 3 --out benchmarks/results
+
+Every case times baseline and ours interleaved in the same process (best of ``--repeats``),
+checks that both agree (max relative eigenvalue difference on λ₂…λ_k ≤ 1e-8; λ₁ ≈ 0 compared
+absolutely) and that both have max relative residual ≤ 1e-8, and reports the peak RSS of a
+fresh child process per solve. Writes eigen.csv and alpha.csv and prints Markdown tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import multiprocessing as mp
+import os
+import resource
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+CASES = [("horse_ref", 300), ("centaur0", 500), ("procedural:bumpy-sphere:6", 300),
+         ("procedural:bumpy-sphere:7", 300)]
+
+
+def _problem(mesh_name):
+    import methods
+    from shaperep.mesh import load_mesh
+
+    method = methods.get("interpolated")
+    mesh = load_mesh(mesh_name)
+    return method.build(mesh, **method.resolve({"alpha": 0.5}))
+
+
+def _solve(args):
+    """Child process: one solve; returns (seconds, eigenvalues, residual, peak RSS bytes)."""
+    mesh_name, k, solver = args
+    from shaperep.eigen import solve_eigenbasis
+
+    stiffness, mass = _problem(mesh_name)
+    start = time.perf_counter()
+    basis = solve_eigenbasis(stiffness, mass, k, solver)
+    seconds = time.perf_counter() - start
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return seconds, basis.eigenvalues, basis.residual, peak
+
+
+def run_child(pool_ctx, args):
+    with pool_ctx.Pool(1, maxtasksperchild=1) as pool:
+        return pool.apply(_solve, (args,))
+
+
+def compare(ref, ours):
+    scale = float(np.abs(ref).max())
+    diff = np.abs(ours - ref)
+    rel = diff[1:] / np.abs(ref[1:])
+    return float(max(rel.max(), diff[0] / scale))
+
+
+def bench_eigen(cases, repeats, ctx):
+    rows = []
+    for mesh_name, k in cases:
+        times = {"arpack": [], "sliced": []}
+        result = {}
+        for _ in range(repeats):
+            for solver in ("arpack", "sliced"):
+                seconds, lam, res, peak = run_child(ctx, (mesh_name, k, solver))
+                times[solver].append(seconds)
+                old = result.get(solver)
+                result[solver] = (lam, res, max(peak, old[2] if old else 0))
+            n = len(result["sliced"][0])
+        base, ours = result["arpack"], result["sliced"]
+        row = {"mesh": mesh_name, "n": None, "k": k, "baseline_s": min(times["arpack"]),
+               "ours_s": min(times["sliced"]),
+               "ratio": min(times["arpack"]) / min(times["sliced"]),
+               "max_rel_eig_diff": compare(base[0], ours[0]), "baseline_residual": base[1],
+               "ours_residual": ours[1], "baseline_peak_rss_mib": base[2] / 2**20,
+               "ours_peak_rss_mib": ours[2] / 2**20}
+        row["n"] = _n_vertices(mesh_name)
+        assert n == k
+        row["accurate"] = (row["max_rel_eig_diff"] <= 1e-8 and base[1] <= 1e-8
+                           and ours[1] <= 1e-8)
+        print(row, flush=True)
+        rows.append(row)
+    return rows
+
+
+def _n_vertices(mesh_name):
+    from shaperep.mesh import load_mesh
+
+    return load_mesh(mesh_name).n_vertices
+
+
+def _alpha_child(args):
+    mesh_name, k, grid = args
+    from scipy.optimize import minimize_scalar
+
+    from shaperep.alpha_fast import search_alpha_subspace
+    from shaperep.mesh import load_mesh
+    from shaperep.pipeline import build_basis, scores
+
+    mesh = load_mesh(mesh_name)
+
+    def exact(a, solver):
+        basis = build_basis(mesh, "interpolated", k, {"alpha": float(a)}, solver)
+        return scores(mesh, basis, [k], "metric", "area")[k]
+
+    start = time.perf_counter()
+    found = search_alpha_subspace(mesh, "interpolated", k)
+    ours_s = time.perf_counter() - start
+    n_full = sum(s.stage != "approx" for s in found.samples)
+    start = time.perf_counter()
+    alphas = np.linspace(0, 1, grid)
+    values = [exact(a, "arpack") for a in alphas]
+    base_s = time.perf_counter() - start
+    best = int(np.argmin(values))
+    # reference α*: exact (fast engine, same eigenvalues to 1e-8) Brent inside the grid bracket
+    lo, hi = alphas[max(best - 1, 0)], alphas[min(best + 1, grid - 1)]
+    ref = minimize_scalar(lambda a: exact(a, "sliced"), bounds=(lo, hi), method="bounded",
+                          options={"xatol": 1e-3})
+    alpha_ref = float(ref.x) if ref.fun <= values[best] else float(alphas[best])
+    return {"mesh": mesh_name, "k": k, "baseline_grid_s": base_s, "ours_s": ours_s,
+            "ratio": base_s / ours_s, "full_solves": n_full, "alpha_ours": found.alpha,
+            "alpha_grid": float(alphas[best]), "alpha_ref": alpha_ref,
+            "mse_ours": found.mse, "mse_ref": float(min(ref.fun, values[best])),
+            "within_0.005": abs(found.alpha - alpha_ref) <= 0.005}
+
+
+def write_csv(rows, path):
+    if not rows:
+        return
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def markdown(rows, columns):
+    out = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for r in rows:
+        cells = [f"{r[c]:.3g}" if isinstance(r[c], float) else str(r[c]) for c in columns]
+        out.append("| " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--cases", nargs="*", default=None,
+                        help="mesh:k pairs, e.g. horse_ref:300 (default: the four cases; none: skip)")
+    parser.add_argument("--alpha", nargs="*", default=["horse_ref:300"],
+                        help="mesh:k pairs for the α-search comparison ('none' to skip)")
+    parser.add_argument("--grid", type=int, default=21)
+    parser.add_argument("--out", default="benchmarks/results")
+    args = parser.parse_args(argv)
+    os.environ.setdefault("SHAPEREP_BLAS_THREADS", "1")
+    cases = CASES if args.cases is None else [
+        (c.rsplit(":", 1)[0], int(c.rsplit(":", 1)[1])) for c in args.cases if c != "none"]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ctx = mp.get_context("spawn")
+    rows = bench_eigen(cases, args.repeats, ctx) if cases else []
+    write_csv(rows, out / "eigen.csv")
+    print(markdown(rows, ["mesh", "n", "k", "baseline_s", "ours_s", "ratio", "max_rel_eig_diff",
+                          "ours_residual", "baseline_peak_rss_mib", "ours_peak_rss_mib"]))
+    alpha_rows = []
+    for spec in args.alpha:
+        if spec == "none":
+            continue
+        name, k = spec.rsplit(":", 1)[0], int(spec.rsplit(":", 1)[1])
+        with ctx.Pool(1, maxtasksperchild=1) as pool:
+            alpha_rows.append(pool.apply(_alpha_child, ((name, k, args.grid),)))
+        print(alpha_rows[-1], flush=True)
+    write_csv(alpha_rows, out / "alpha.csv")
+    if alpha_rows:
+        print(markdown(alpha_rows, list(alpha_rows[0])))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
