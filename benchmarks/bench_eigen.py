@@ -152,7 +152,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--cases", nargs="*", default=None,
-                        help="mesh:k pairs, e.g. horse_ref:300 (default: the four cases; none: skip)")
+                        help="mesh:k pairs, e.g. horse_ref:300 (default: all four; none: skip)")
     parser.add_argument("--alpha", nargs="*", default=["horse_ref:300"],
                         help="mesh:k pairs for the α-search comparison ('none' to skip)")
     parser.add_argument("--grid", type=int, default=21)
