@@ -97,11 +97,12 @@ def fetch_mesh(name: str) -> tuple[Path, float]:
             return path, entry.scale
         if not download_allowed():
             raise DataError(
-                f"{name!r}: {entry.file} is not in the mirror {mirror} ({MIRROR_ENV}) and "
-                f"downloading is off (set {DOWNLOAD_ENV}=1 to allow it)"
+                f"{name!r}: {entry.file} is not in the mirror {mirror} ({MIRROR_ENV}; looked for "
+                f"{path}) and downloading is off (set {DOWNLOAD_ENV}=1 to allow it)"
             )
     elif not download_allowed():
-        raise DataError(f"{name!r}: no mirror ({MIRROR_ENV}) and downloading is off")
+        raise DataError(f"{name!r}: {entry.file} needs a mirror ({MIRROR_ENV}) or downloading "
+                        f"({DOWNLOAD_ENV}=1), and neither is set")
     return _download(entry), entry.scale
 
 
