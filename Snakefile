@@ -1,0 +1,33 @@
+# The paper (Aflalo & Kimmel 2012) as a DAG: meshes → bases → α searches/scores → tables,
+# figures, report. `snakemake --cores 2` runs config/config.yaml (needs the real meshes);
+# `snakemake --cores 2 --configfile config/demo.yaml` runs the offline demo.
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+# The default is the paper reproduction; a --configfile replaces it (instead of being merged
+# into it), so config/demo.yaml runs the demo meshes only.
+if not config:
+
+    configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/meshes.smk"
+include: "workflow/rules/bases.smk"
+include: "workflow/rules/mse.smk"
+include: "workflow/rules/tables.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    input:
+        all_outputs(),
+    default_target: True

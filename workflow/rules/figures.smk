@@ -1,0 +1,82 @@
+# Stage 5: figures (PNG + PDF under results/figures/), drawn from cached bases and tables.
+
+
+ruleorder: gallop_figure > figure
+
+
+rule figure:
+    input:
+        unpack(figure_inputs),
+    output:
+        png=report(
+            "results/figures/{fig}.png",
+            caption="../report/figure.rst",
+            category="Figures",
+        ),
+        pdf="results/figures/{fig}.pdf",
+        caption="results/figures/{fig}.txt",
+    params:
+        panels=figure_params,
+        k=figure_k,
+        view=figure_view,
+        title=figure_title,
+        conventions=config["conventions"],
+    log:
+        "results/logs/figures/{fig}.log",
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    conda:
+        "../envs/shaperep.yaml"
+    script:
+        "../scripts/figure.py"
+
+
+rule mse_vs_k_figure:
+    input:
+        "results/tables/mse_vs_k.csv",
+    output:
+        png=report(
+            "results/figures/mse_vs_k_{mesh}.png",
+            caption="../report/mse_vs_k_figure.rst",
+            category="Figures",
+        ),
+        pdf="results/figures/mse_vs_k_{mesh}.pdf",
+        caption="results/figures/mse_vs_k_{mesh}.txt",
+    params:
+        conventions=config["conventions"],
+    log:
+        "results/logs/figures/mse_vs_k_{mesh}.log",
+    conda:
+        "../envs/shaperep.yaml"
+    script:
+        "../scripts/mse_vs_k_figure.py"
+
+
+rule gallop_figure:
+    input:
+        unpack(gallop_bases),
+        poses="results/tables/poses.csv",
+    output:
+        png=report(
+            "results/figures/fig8.png",
+            caption="../report/fig8.rst",
+            category="Figures",
+        ),
+        pdf="results/figures/fig8.pdf",
+        caption="results/figures/fig8.txt",
+    params:
+        gallop=GALLOP,
+        view=config["meshes"][GALLOP["reference"]].get("view", {}) if GALLOP else {},
+        conventions=config["conventions"],
+    log:
+        "results/logs/figures/fig8.log",
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    conda:
+        "../envs/shaperep.yaml"
+    script:
+        "../scripts/gallop_figure.py"

@@ -1,0 +1,77 @@
+# Stage 3: α searches (sampled (α, error) pairs, α*, the basis at α*), scores of every basis
+# for the range of k, and the gallop poses reconstructed with one basis.
+
+
+rule alpha_search:
+    input:
+        mesh="results/meshes/{mesh}.npz",
+    output:
+        samples="results/alpha/{mesh}/{method}.samples.csv",
+        alpha="results/alpha/{mesh}/{method}.alpha.json",
+        basis="results/bases/{mesh}/{method}_opt.npz",
+    params:
+        k=mesh_k,
+        method_params=method_params,
+        settings=config["alpha_search"],
+        conventions=config["conventions"],
+        eps=config["eps"],
+        solver=config.get("solver"),
+    log:
+        "results/logs/alpha/{mesh}/{method}.log",
+    benchmark:
+        "results/benchmarks/alpha/{mesh}/{method}.tsv"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=360,
+    conda:
+        "../envs/shaperep.yaml"
+    script:
+        "../scripts/alpha_search.py"
+
+
+rule score:
+    input:
+        mesh="results/meshes/{mesh}.npz",
+        basis=basis_of,
+    output:
+        "results/scores/{mesh}/{method}.csv",
+    params:
+        ks=config["mse_vs_k"],
+        projections=config.get("projections", []),
+        measures=config.get("measures", []),
+        conventions=config["conventions"],
+    log:
+        "results/logs/scores/{mesh}/{method}.log",
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    conda:
+        "../envs/shaperep.yaml"
+    script:
+        "../scripts/score.py"
+
+
+rule gallop:
+    input:
+        unpack(gallop_bases),
+    output:
+        "results/scores/gallop.csv",
+    params:
+        gallop=GALLOP,
+        projections=config.get("projections", []),
+        measures=config.get("measures", []),
+        conventions=config["conventions"],
+    log:
+        "results/logs/scores/gallop.log",
+    benchmark:
+        "results/benchmarks/gallop.tsv"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=60,
+    conda:
+        "../envs/shaperep.yaml"
+    script:
+        "../scripts/gallop.py"
