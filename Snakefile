@@ -7,8 +7,8 @@ min_version("9.0")
 
 
 # The default is the paper reproduction; a --configfile replaces it (instead of being merged
-# into it), so config/demo.yaml runs the demo meshes only.
-if not config:
+# into it), so config/demo.yaml runs the demo meshes only. --config KEY=VALUE still overrides.
+if not workflow.overwrite_configfiles:
 
     configfile: "config/config.yaml"
 
@@ -28,6 +28,6 @@ include: "workflow/rules/figures.smk"
 
 
 rule all:
+    default_target: True
     input:
         all_outputs(),
-    default_target: True

@@ -99,3 +99,11 @@ def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
     again = run(["-n", "--configfile", "config/demo.yaml"], workdir)
     assert again.returncode == 0
     assert "Nothing to be done" in again.stdout + again.stderr
+
+
+def test_slurm_profile_dry_run(tmp_path):
+    pytest.importorskip("snakemake_executor_plugin_slurm")
+    result = run(["-n", "--executor", "slurm", "--workflow-profile",
+                  "workflow/profiles/slurm"], workflow_copy(tmp_path))
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    assert "runtime=720" in result.stdout + result.stderr  # the profile's α-search override

@@ -7,6 +7,16 @@ rule basis:
         mesh="results/meshes/{mesh}.npz",
     output:
         basis="results/bases/{mesh}/{method}_{tag}.npz",
+    log:
+        "results/logs/bases/{mesh}/{method}_{tag}.log",
+    benchmark:
+        "results/benchmarks/bases/{mesh}/{method}_{tag}.tsv"
+    conda:
+        "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=60,
     params:
         k=mesh_k,
         alpha=tag_alpha,
@@ -14,15 +24,5 @@ rule basis:
         conventions=config["conventions"],
         eps=config["eps"],
         solver=config.get("solver"),
-    log:
-        "results/logs/bases/{mesh}/{method}_{tag}.log",
-    benchmark:
-        "results/benchmarks/bases/{mesh}/{method}_{tag}.tsv"
-    threads: 1
-    resources:
-        mem_mb=4000,
-        runtime=60,
-    conda:
-        "../envs/shaperep.yaml"
     script:
         "../scripts/basis.py"

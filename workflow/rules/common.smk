@@ -11,7 +11,7 @@ wildcard_constraints:
     mesh="|".join(MESHES),
     method="|".join(METHODS),
     tag=r"none|a[0-9]\.[0-9]+",
-    fig=r"fig[0-9]+",
+    fig="|".join(FIGURES) or r"fig[0-9]+",
 
 
 def alpha_spec(mesh, method):
@@ -36,7 +36,9 @@ def basis_path(mesh, method):
 
 def searched():
     """(mesh, method) pairs with an α search."""
-    return [(m, meth) for m in MESHES for meth in METHODS if alpha_tag(m, meth) == "opt"]
+    return [
+        (m, meth) for m in MESHES for meth in METHODS if alpha_tag(m, meth) == "opt"
+    ]
 
 
 def mesh_k(wildcards):
@@ -70,8 +72,10 @@ def mesh_sizes():
 
 def gallop_bases(wildcards):
     """Named inputs basis_0, basis_1, ... in the order of gallop.methods."""
-    return {f"basis_{i}": basis_path(GALLOP["reference"], meth)
-            for i, meth in enumerate(GALLOP["methods"])}
+    return {
+        f"basis_{i}": basis_path(GALLOP["reference"], meth)
+        for i, meth in enumerate(GALLOP["methods"])
+    }
 
 
 def figure_panels(fig):
@@ -83,14 +87,24 @@ def figure_panels(fig):
     for item in spec["panels"]:
         if item.startswith("curve:"):
             method = item.split(":", 1)[1]
-            panels.append({"kind": "curve", "method": method,
-                           "samples": f"results/alpha/{mesh}/{method}.samples.csv",
-                           "alpha": f"results/alpha/{mesh}/{method}.alpha.json",
-                           "paper_alpha": paper.get((mesh, method), {}).get("alpha")})
+            panels.append(
+                {
+                    "kind": "curve",
+                    "method": method,
+                    "samples": f"results/alpha/{mesh}/{method}.samples.csv",
+                    "alpha": f"results/alpha/{mesh}/{method}.alpha.json",
+                    "paper_alpha": paper.get((mesh, method), {}).get("alpha"),
+                }
+            )
         else:
-            panels.append({"kind": "reconstruction", "method": item,
-                           "basis": basis_path(mesh, item),
-                           "paper": paper.get((mesh, item), {}).get("mse")})
+            panels.append(
+                {
+                    "kind": "reconstruction",
+                    "method": item,
+                    "basis": basis_path(mesh, item),
+                    "paper": paper.get((mesh, item), {}).get("mse"),
+                }
+            )
     return panels
 
 

@@ -1,9 +1,6 @@
 # Stage 5: figures (PNG + PDF under results/figures/), drawn from cached bases and tables.
 
 
-ruleorder: gallop_figure > figure
-
-
 rule figure:
     input:
         unpack(figure_inputs),
@@ -15,20 +12,20 @@ rule figure:
         ),
         pdf="results/figures/{fig}.pdf",
         caption="results/figures/{fig}.txt",
+    log:
+        "results/logs/figures/{fig}.log",
+    conda:
+        "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
     params:
         panels=figure_params,
         k=figure_k,
         view=figure_view,
         title=figure_title,
         conventions=config["conventions"],
-    log:
-        "results/logs/figures/{fig}.log",
-    threads: 1
-    resources:
-        mem_mb=3000,
-        runtime=20,
-    conda:
-        "../envs/shaperep.yaml"
     script:
         "../scripts/figure.py"
 
@@ -44,12 +41,12 @@ rule mse_vs_k_figure:
         ),
         pdf="results/figures/mse_vs_k_{mesh}.pdf",
         caption="results/figures/mse_vs_k_{mesh}.txt",
-    params:
-        conventions=config["conventions"],
     log:
         "results/logs/figures/mse_vs_k_{mesh}.log",
     conda:
         "../envs/shaperep.yaml"
+    params:
+        conventions=config["conventions"],
     script:
         "../scripts/mse_vs_k_figure.py"
 
@@ -66,17 +63,17 @@ rule gallop_figure:
         ),
         pdf="results/figures/fig8.pdf",
         caption="results/figures/fig8.txt",
-    params:
-        gallop=GALLOP,
-        view=config["meshes"][GALLOP["reference"]].get("view", {}) if GALLOP else {},
-        conventions=config["conventions"],
     log:
         "results/logs/figures/fig8.log",
+    conda:
+        "../envs/shaperep.yaml"
     threads: 1
     resources:
         mem_mb=3000,
         runtime=20,
-    conda:
-        "../envs/shaperep.yaml"
+    params:
+        gallop=GALLOP,
+        view=config["meshes"][GALLOP["reference"]].get("view", {}) if GALLOP else {},
+        conventions=config["conventions"],
     script:
         "../scripts/gallop_figure.py"

@@ -4,16 +4,16 @@
 rule mesh:
     output:
         "results/meshes/{mesh}.npz",
-    params:
-        source=mesh_source,
-        close_holes=mesh_close_holes,
     log:
         "results/logs/meshes/{mesh}.log",
+    conda:
+        "../envs/shaperep.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
-    conda:
-        "../envs/shaperep.yaml"
+    params:
+        source=mesh_source,
+        close_holes=mesh_close_holes,
     script:
         "../scripts/mesh.py"

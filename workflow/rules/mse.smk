@@ -9,6 +9,16 @@ rule alpha_search:
         samples="results/alpha/{mesh}/{method}.samples.csv",
         alpha="results/alpha/{mesh}/{method}.alpha.json",
         basis="results/bases/{mesh}/{method}_opt.npz",
+    log:
+        "results/logs/alpha/{mesh}/{method}.log",
+    benchmark:
+        "results/benchmarks/alpha/{mesh}/{method}.tsv"
+    conda:
+        "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=360,
     params:
         k=mesh_k,
         method_params=method_params,
@@ -16,16 +26,6 @@ rule alpha_search:
         conventions=config["conventions"],
         eps=config["eps"],
         solver=config.get("solver"),
-    log:
-        "results/logs/alpha/{mesh}/{method}.log",
-    benchmark:
-        "results/benchmarks/alpha/{mesh}/{method}.tsv"
-    threads: 1
-    resources:
-        mem_mb=4000,
-        runtime=360,
-    conda:
-        "../envs/shaperep.yaml"
     script:
         "../scripts/alpha_search.py"
 
@@ -36,19 +36,19 @@ rule score:
         basis=basis_of,
     output:
         "results/scores/{mesh}/{method}.csv",
+    log:
+        "results/logs/scores/{mesh}/{method}.log",
+    conda:
+        "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=30,
     params:
         ks=config["mse_vs_k"],
         projections=config.get("projections", []),
         measures=config.get("measures", []),
         conventions=config["conventions"],
-    log:
-        "results/logs/scores/{mesh}/{method}.log",
-    threads: 1
-    resources:
-        mem_mb=3000,
-        runtime=30,
-    conda:
-        "../envs/shaperep.yaml"
     script:
         "../scripts/score.py"
 
@@ -58,20 +58,20 @@ rule gallop:
         unpack(gallop_bases),
     output:
         "results/scores/gallop.csv",
+    log:
+        "results/logs/scores/gallop.log",
+    benchmark:
+        "results/benchmarks/gallop.tsv"
+    conda:
+        "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=60,
     params:
         gallop=GALLOP,
         projections=config.get("projections", []),
         measures=config.get("measures", []),
         conventions=config["conventions"],
-    log:
-        "results/logs/scores/gallop.log",
-    benchmark:
-        "results/benchmarks/gallop.tsv"
-    threads: 1
-    resources:
-        mem_mb=3000,
-        runtime=60,
-    conda:
-        "../envs/shaperep.yaml"
     script:
         "../scripts/gallop.py"

@@ -10,12 +10,12 @@ rule mse_table:
             caption="../report/mse.rst",
             category="Tables",
         ),
-    params:
-        k_of=mesh_sizes(),
     log:
         "results/logs/tables/mse.log",
     conda:
         "../envs/shaperep.yaml"
+    params:
+        k_of=mesh_sizes(),
     script:
         "../scripts/tables.py"
 
@@ -47,12 +47,12 @@ rule alpha_curves_table:
             caption="../report/alpha_curves.rst",
             category="Tables",
         ),
-    params:
-        paper=config.get("paper", []),
     log:
         "results/logs/tables/alpha_curves.log",
     conda:
         "../envs/shaperep.yaml"
+    params:
+        paper=config.get("paper", []),
     script:
         "../scripts/tables.py"
 
@@ -85,13 +85,13 @@ rule paper_comparison_table:
             caption="../report/paper_comparison.rst",
             category="Tables",
         ),
-    params:
-        paper=config.get("paper", []),
-        conventions=config["conventions"],
-        projections=config.get("projections", []),
     log:
         "results/logs/tables/paper_comparison.log",
     conda:
         "../envs/shaperep.yaml"
+    params:
+        paper=config.get("paper", []),
+        conventions=config["conventions"],
+        projections=config.get("projections", []),
     script:
         "../scripts/tables.py"

@@ -1,0 +1,29 @@
+# Workflow profile for a SLURM cluster (snakemake-executor-plugin-slurm):
+#   snakemake --executor slurm --workflow-profile workflow/profiles/slurm
+# Per-rule threads/mem_mb/runtime come from the rules; the values here override them for
+# the cluster (larger meshes get more memory and time). Set your account/partition below or
+# with --default-resources slurm_account=... slurm_partition=...
+executor: slurm
+jobs: 40
+latency-wait: 60
+retries: 1
+rerun-incomplete: true
+printshellcmds: true
+default-resources:
+  mem_mb: 2000
+  runtime: 30
+  # slurm_account: "my_account"
+  # slurm_partition: "standard"
+set-threads:
+  basis: 2
+  alpha_search: 2
+set-resources:
+  basis:
+    mem_mb: 8000
+    runtime: 120
+  alpha_search:
+    mem_mb: 8000
+    runtime: 720
+  gallop:
+    mem_mb: 4000
+    runtime: 60
