@@ -16,4 +16,5 @@ dependencies:
   - threadpoolctl>=3.2
   - jsonschema>=4
   - pyyaml>=6
+  - cholespy>=2.2
   - pip
