@@ -52,6 +52,20 @@ FAST_CASES: tuple[Case, ...] = (
 )
 
 
+def gap_below(eigenvalues, k: int, rel_gap: float = 1e-6) -> int:
+    """Largest j ≤ k with λ_j < λ_{j+1} by a relative gap (1-based j).
+
+    Truncating inside a degenerate eigenspace (symmetric meshes, e.g. the icosphere's graph
+    Laplacian) makes the error depend on the solver's arbitrary rotation of that eigenspace;
+    golden values are only recorded at k that end a cluster.
+    """
+    scale = float(abs(eigenvalues[-1]))
+    for j in range(min(k, len(eigenvalues) - 1), 0, -1):
+        if eigenvalues[j] - eigenvalues[j - 1] > rel_gap * scale:
+            return j
+    raise ValueError("no spectral gap below k")
+
+
 def compute_table(cases=FAST_CASES, ks_fraction=(0.5, 1.0)) -> pd.DataFrame:
     """Scores for every case at k and k/2, both projections, both main measures."""
     rows = []
@@ -63,8 +77,8 @@ def compute_table(cases=FAST_CASES, ks_fraction=(0.5, 1.0)) -> pd.DataFrame:
         if key not in meshes:
             meshes[key] = load_mesh(case.mesh, close_holes=case.close_holes)
         mesh = meshes[key]
-        basis = build_basis(mesh, case.method, case.k, case.params)
-        ks = sorted({max(1, round(f * case.k)) for f in ks_fraction})
+        basis = build_basis(mesh, case.method, case.k + 1, case.params)
+        ks = sorted({gap_below(basis.eigenvalues, round(f * case.k)) for f in ks_fraction})
         for projection in ("metric", "area-optimal"):
             for measure in ("area", "frobenius"):
                 for k, value in scores(mesh, basis, ks, projection, measure).items():
