@@ -15,19 +15,19 @@ meshes:
     source: horse_ref
     k: 300
     close_holes: true    # the paper's closed 8431 V / 16858 F horse
-    view: {elev: 5, azim: 0, vertical_axis: y}
+    view: {elev: 5, azim: -90, vertical_axis: y}     # side view, head right
   armadillo:
     source: armadillo_10002v
     k: 500
     close_holes: false
     alpha: {equi-affine: 0.3}      # fixed α here: the α search is run on the horse only
-    view: {elev: 10, azim: 90, vertical_axis: y}
+    view: {elev: 10, azim: 70, vertical_axis: z}     # front, slightly turned
   centaur:
     source: centaur0
     k: 500
     close_holes: false
     alpha: {equi-affine: 0.3}
-    view: {elev: 10, azim: -30, vertical_axis: z}
+    view: {elev: 10, azim: -60, vertical_axis: z}    # three-quarter front
 
 methods:
   graph-laplacian: {}

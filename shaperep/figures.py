@@ -120,11 +120,27 @@ def _curve(ax, samples: pd.DataFrame, star: Mapping[str, Any], paper_alpha: floa
     return text
 
 
+def error_scale(mesh: Mesh, bases: Sequence[tuple[str | Path, str]], k: int) -> float:
+    """Upper end of the colour scale: the largest 99th percentile of |v − v̂| over the k-term
+    reconstructions from ``bases`` ((path, projection) pairs), so that every figure of one
+    mesh shares one scale."""
+    top = 0.0
+    for path, projection in bases:
+        basis = Eigenbasis.load(path)
+        r = Projector(mesh, basis, projection).reconstruct(min(k, basis.k))
+        top = max(top, float(np.percentile(r.vertex_error, 99)))
+    return top
+
+
 def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: int,
                           measure: str, view: Mapping[str, Any] | None, title: str,
-                          png: str | Path, pdf: str | Path, caption_out: str | Path) -> str:
+                          png: str | Path, pdf: str | Path, caption_out: str | Path,
+                          vmax: float | None = None) -> str:
     """Panels: ``{"kind": "reconstruction", "method", "basis", "projection", "paper"}`` or
-    ``{"kind": "curve", "method", "samples", "alpha", "paper_alpha"}`` (file paths)."""
+    ``{"kind": "curve", "method", "samples", "alpha", "paper_alpha"}`` (file paths).
+
+    ``vmax``: the colour scale's upper end (see :func:`error_scale`); default: the largest
+    99th percentile of the errors shown."""
     plt.rcParams.update(STYLE)
     recon = []
     for p in panels:
@@ -133,7 +149,9 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
             kk = min(k, basis.k)
             r = Projector(mesh, basis, p["projection"]).reconstruct(kk)
             recon.append((p, r, r.measure(measure, mesh), basis))
-    vmax = max((float(np.percentile(r.vertex_error, 99)) for _, r, _, _ in recon), default=1)
+    if vmax is None:
+        vmax = max((float(np.percentile(r.vertex_error, 99)) for _, r, _, _ in recon),
+                   default=1.0)
     norm = mcolors.Normalize(0.0, vmax)
     fig = plt.figure(figsize=(3.2 * len(panels) + 0.6, 3.6))
     parts, recon_iter = [], iter(recon)
@@ -156,7 +174,8 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
             star = json.loads(Path(p["alpha"]).read_text())
             parts.append(_curve(ax, samples, star, p.get("paper_alpha"), p["method"]))
             ax.set_box_aspect(0.9)
-            ax.set_title("error vs α")
+            ax.set_title(f"{_label(p['method'])}: error vs α")
+    fig.subplots_adjust(wspace=0.45)
     if recon:
         sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
         cbar = fig.colorbar(sm, ax=fig.axes, shrink=0.6, pad=0.02, location="right")
@@ -219,8 +238,10 @@ def gallop_figure(poses: pd.DataFrame, reference: str, pose_meshes: Mapping[str,
             ax = fig.add_subplot(grid[row, col], projection="3d")
             r = recon[(m, name)]
             draw_mesh(ax, r.reconstructed, mesh.faces, r.vertex_error, norm, view)
-            ax.set_title(f"{_label(m)}, {name}\n{measure} = {r.measure(measure, mesh):.3g}",
-                         pad=-4)
+            ax.set_title(f"{name}\n{measure} = {r.measure(measure, mesh):.3g}", pad=-4)
+            if col == 0:
+                ax.text2D(-0.05, 0.5, _label(m), rotation=90, transform=ax.transAxes,
+                          ha="right", va="center", fontsize=10)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
     cbar = fig.colorbar(sm, ax=fig.axes, shrink=0.5, pad=0.02)
     cbar.set_label("per-vertex error |v − v̂| (mesh units)")

@@ -109,7 +109,10 @@ def figure_panels(fig):
 
 
 def figure_inputs(wildcards):
-    files = {"mesh": f"results/meshes/{FIGURES[wildcards.fig]['mesh']}.npz"}
+    mesh = FIGURES[wildcards.fig]["mesh"]
+    files = {"mesh": f"results/meshes/{mesh}.npz"}
+    for i, method in enumerate(METHODS):
+        files[f"scale{i}"] = basis_path(mesh, method)
     for i, p in enumerate(figure_panels(wildcards.fig)):
         for key in ("basis", "samples", "alpha"):
             if key in p:

@@ -22,6 +22,7 @@ rule figure:
         runtime=20,
     params:
         panels=figure_params,
+        methods=METHODS,
         k=figure_k,
         view=figure_view,
         title=figure_title,
@@ -45,6 +46,10 @@ rule mse_vs_k_figure:
         "results/logs/figures/mse_vs_k_{mesh}.log",
     conda:
         "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
     params:
         conventions=config["conventions"],
     script:

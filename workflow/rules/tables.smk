@@ -14,6 +14,10 @@ rule mse_table:
         "results/logs/tables/mse.log",
     conda:
         "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
     params:
         k_of=mesh_sizes(),
     script:
@@ -33,6 +37,10 @@ rule mse_vs_k_table:
         "results/logs/tables/mse_vs_k.log",
     conda:
         "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
     script:
         "../scripts/tables.py"
 
@@ -51,6 +59,10 @@ rule alpha_curves_table:
         "results/logs/tables/alpha_curves.log",
     conda:
         "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
     params:
         paper=config.get("paper", []),
     script:
@@ -70,6 +82,10 @@ rule poses_table:
         "results/logs/tables/poses.log",
     conda:
         "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
     script:
         "../scripts/tables.py"
 
@@ -89,6 +105,10 @@ rule paper_comparison_table:
         "results/logs/tables/paper_comparison.log",
     conda:
         "../envs/shaperep.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
     params:
         paper=config.get("paper", []),
         conventions=config["conventions"],

@@ -1,13 +1,20 @@
-"""Entry point of rule figure: reconstructions and α curves of one mesh (Figs 1–7)."""
+"""Entry point of rule figure: reconstructions and α curves of one mesh (Figs 1–7).
+
+The colour scale comes from the reconstructions of *all* the mesh's bases (inputs scale0, …),
+so every figure of one mesh uses the same scale.
+"""
 
 from shaperep.conventions import get_conventions
 from shaperep.experiments import job_log, read_mesh
-from shaperep.figures import reconstruction_figure
+from shaperep.figures import error_scale, reconstruction_figure
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):
     conv = get_conventions(sm.params.conventions)
+    mesh = read_mesh(sm.input.mesh)
     panels = [dict(p, projection=conv.projection_for(p["method"])) for p in sm.params.panels]
-    reconstruction_figure(read_mesh(sm.input.mesh), panels, sm.params.k, conv.measure,
-                          sm.params.view, sm.params.title, sm.output.png, sm.output.pdf,
-                          sm.output.caption)
+    scale = [(getattr(sm.input, f"scale{i}"), conv.projection_for(m))
+             for i, m in enumerate(sm.params.methods)]
+    reconstruction_figure(mesh, panels, sm.params.k, conv.measure, sm.params.view,
+                          sm.params.title, sm.output.png, sm.output.pdf, sm.output.caption,
+                          vmax=error_scale(mesh, scale, sm.params.k))
