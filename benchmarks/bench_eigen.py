@@ -97,18 +97,23 @@ def _n_vertices(mesh_name):
 
 
 def _alpha_child(args):
+    """Child process: ours (subspace search) vs a ``grid``-point baseline grid, then a dense
+    exact reference: fast exact solves on a 0.01 grid in the baseline grid's bracket and a
+    0.0025 grid within ±0.01 of the best of those (the fast engine has the baseline's
+    eigenvalues to 1e-8)."""
     mesh_name, k, grid = args
-    from scipy.optimize import minimize_scalar
-
     from shaperep.alpha_fast import search_alpha_subspace
     from shaperep.mesh import load_mesh
     from shaperep.pipeline import build_basis, scores
 
-    mesh = load_mesh(mesh_name)
+    mesh = load_mesh(mesh_name, close_holes=True)
+    reference = {}
 
     def exact(a, solver):
         basis = build_basis(mesh, "interpolated", k, {"alpha": float(a)}, solver)
-        return scores(mesh, basis, [k], "metric", "area")[k]
+        value = scores(mesh, basis, [k], "metric", "area")[k]
+        reference[round(float(a), 6)] = value
+        return value
 
     start = time.perf_counter()
     found = search_alpha_subspace(mesh, "interpolated", k)
@@ -118,17 +123,30 @@ def _alpha_child(args):
     alphas = np.linspace(0, 1, grid)
     values = [exact(a, "arpack") for a in alphas]
     base_s = time.perf_counter() - start
-    best = int(np.argmin(values))
-    # reference α*: exact (fast engine, same eigenvalues to 1e-8) Brent inside the grid bracket
-    lo, hi = alphas[max(best - 1, 0)], alphas[min(best + 1, grid - 1)]
-    ref = minimize_scalar(lambda a: exact(a, "sliced"), bounds=(lo, hi), method="bounded",
-                          options={"xatol": 1e-3})
-    alpha_ref = float(ref.x) if ref.fun <= values[best] else float(alphas[best])
-    return {"mesh": mesh_name, "k": k, "baseline_grid_s": base_s, "ours_s": ours_s,
-            "ratio": base_s / ours_s, "full_solves": n_full, "alpha_ours": found.alpha,
-            "alpha_grid": float(alphas[best]), "alpha_ref": alpha_ref,
-            "mse_ours": found.mse, "mse_ref": float(min(ref.fun, values[best])),
-            "within_0.005": abs(found.alpha - alpha_ref) <= 0.005}
+    best = float(alphas[int(np.argmin(values))])
+    step = 1.0 / (grid - 1)
+    for a in np.arange(max(best - step, 0), min(best + step, 1) + 1e-9, 0.01):
+        if round(float(a), 6) not in reference:
+            exact(a, "sliced")
+    centre = min(reference, key=reference.get)
+    for a in np.arange(max(centre - 0.01, 0), min(centre + 0.01, 1) + 1e-9, 0.0025):
+        if round(float(a), 6) not in reference:
+            exact(a, "sliced")
+    alpha_ref = min(reference, key=reference.get)
+    # approximate samples against exact values at the same α (those within 0.03 of α_ref)
+    approx_err = []
+    for s in found.samples:
+        if s.stage == "approx" and abs(s.alpha - alpha_ref) <= 0.03 and len(approx_err) < 4:
+            approx_err.append(abs(s.mse - exact(s.alpha, "sliced")) / s.mse)
+    curve = ";".join(f"{a:.4f}:{v:.5e}" for a, v in sorted(reference.items()))
+    return {"mesh": mesh_name, "n": mesh.n_vertices, "k": k, "baseline_grid_s": base_s,
+            "ours_s": ours_s, "ratio": base_s / ours_s, "full_solves": n_full,
+            "alpha_ours": found.alpha, "alpha_grid": best, "alpha_ref": alpha_ref,
+            "mse_ours": found.mse, "mse_ref": reference[alpha_ref],
+            "mse_gap_rel": found.mse / reference[alpha_ref] - 1,
+            "within_0.005": abs(found.alpha - alpha_ref) <= 0.005,
+            "approx_rel_err_max": max(approx_err) if approx_err else float("nan"),
+            "exact_curve": curve}
 
 
 def write_csv(rows, path):
@@ -178,7 +196,7 @@ def main(argv=None):
         print(alpha_rows[-1], flush=True)
     write_csv(alpha_rows, out / "alpha.csv")
     if alpha_rows:
-        print(markdown(alpha_rows, list(alpha_rows[0])))
+        print(markdown(alpha_rows, [c for c in alpha_rows[0] if c != "exact_curve"]))
     return 0
 
 

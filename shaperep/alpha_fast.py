@@ -1,22 +1,35 @@
 """α search with few full eigensolves: Rayleigh–Ritz in the span of a few exact bases.
 
-For ``interpolated`` the stiffness is the same for every α and only the diagonal mass changes,
-so the eigenbases at nearby α span nearly the same space. The search therefore
+For ``interpolated`` the stiffness W is the same for every α and only the diagonal mass
+M_α = diag(a_i w_i^α) changes, so the eigenbases at nearby α span nearly the same space. An
+approximate sample at α is the Rayleigh–Ritz solution of (W, M_α) in a fixed orthonormal U
+(n × p, the union of the two nearest exact bases), evaluated entirely in reduced coordinates
+(:class:`ReducedModel`): everything that touches n rows except Uᵀ M_α U (one SYRK) and Uᵀ M_α X
+is precomputed once per U, so a sample costs n·p² + O(p³) flops (a GEMM and a p × p
+divide-and-conquer eigh) instead of a sparse solve. Exact bases are solved for k + a margin
+(:func:`extended_k`) so U also holds the pairs just above the truncation index.
+
+The search
 
 1. solves exactly at α ∈ {0, ½, 1} (stage ``"grid"``, exact error);
-2. evaluates the error on an 11-point grid and refines it with Brent's method using
-   *approximate* bases: the Rayleigh–Ritz pairs of (S_α, M_α) in U = span of the two nearest
-   exact bases (dimension ≤ 2k; UᵀSU is computed once when S does not depend on α) — these
-   samples are marked stage ``"approx"`` and are only for the curve and the bracket;
-3. solves exactly at the approximate minimiser (stage ``"refine"``), adds that basis to the
-   anchors and re-minimises the approximate error near it; it stops when the approximate
-   minimiser moves less than xtol/2 from the last exact point (at most ``MAX_REFINE`` times).
+2. evaluates the approximate error on a 21-point grid, each point in the span of its nearest
+   exact basis (stage ``"approx"``), and refines it with Brent's method in the bracket;
+3. solves exactly at the approximate minimiser (stage ``"refine"``), evaluates the approximate
+   error in the span of that basis alone on α ± 0.02 (step 0.0025) and moves to its minimiser;
+   it stops when that moves less than xtol/2 (at most ``MAX_REFINE`` times).
 
-Note: near its minimum the exact MSE(α) is not smooth on the 0.01 scale (eigenvalues cross
-at the truncation index k), so α* is only as well defined as that curve (docs/performance.md).
+α* is the best *exactly evaluated* point, so its reported error is exact. Full solves:
+3 + 1…``MAX_REFINE`` ≤ 6. Approximate samples are only for the curve and the bracket.
 
-α* is an exactly evaluated point, so its reported error is exact. Full solves: 3 + 1…3 ≤ 6.
-Works for any α method (the stiffness is projected per α when it changes with α).
+Note: near its minimum the exact MSE(α) is not smooth on the 0.01 scale (eigenvalues cross at
+the truncation index k, so the k-th basis function jumps), and α* is only as well defined as
+that curve (docs/performance.md).
+
+General α methods: when the mass diagonal is log-affine in α (``interpolated``; checked at
+α = ½ against the built operator) M_α is formed from M_0 and M_1 without rebuilding the
+operator; otherwise the operator is rebuilt per sample. When the stiffness changes with α
+(e.g. ``equi-affine``) Uᵀ S_α U is recomputed per sample; a non-diagonal mass is projected with
+a sparse product.
 """
 
 from __future__ import annotations
@@ -33,12 +46,21 @@ import methods
 from shaperep.alpha_search import AlphaSample, AlphaSearchResult
 from shaperep.eigen import Eigenbasis, blas_threads
 from shaperep.mesh import Mesh
+from shaperep.operators import voronoi_areas
+from shaperep.projection import MEASURES, PROJECTIONS, check_choice
 
 ANCHORS = (0.0, 0.5, 1.0)
-APPROX_GRID = 11
+APPROX_GRID = 21
+LOCAL = 0.02
+LOCAL_STEP = 0.0025
 MAX_REFINE = 3
-RR_ANCHORS = 2
-LOCAL = 0.05
+RR_ANCHORS = 1
+
+
+def extended_k(k: int, n: int) -> int:
+    """Pairs solved per exact basis: k plus a margin, so the subspace also holds the pairs
+    just above the truncation index that cross it as α moves."""
+    return int(min(k + max(10, k // 10), n - 2))
 
 
 def worth_subspace(n_vertices: int, k: int) -> bool:
@@ -46,6 +68,88 @@ def worth_subspace(n_vertices: int, k: int) -> bool:
     from shaperep.eigen import DENSE_LIMIT
 
     return n_vertices > DENSE_LIMIT and n_vertices > 4 * k
+
+
+def _diagonal(matrix: sp.spmatrix) -> np.ndarray | None:
+    coo = sp.coo_matrix(matrix)
+    return coo.diagonal() if np.all(coo.row == coo.col) else None
+
+
+class ReducedModel:
+    """Reconstruction error of the Rayleigh–Ritz basis in span U, in reduced coordinates.
+
+    U (n, p) has orthonormal columns. With X = U X_U + R (R ⟂ U, Euclidean) and the
+    reconstruction X̂ = U Y, the error is X − X̂ = R + U Z with Z = X_U − Y, so
+
+    * area measure: Σ a_i |e_i|² = RᵀAR + 2 tr(Zᵀ UᵀAR) + tr(Zᵀ UᵀAU Z);
+    * Euclidean (frobenius, sum-squared): ‖R‖² + ‖Z‖² (R ⟂ U);
+
+    which avoids cancelling the O(|X|²) terms. Y per projection, with Φ = U C (C: p × k):
+    ``metric`` C c with c = Cᵀ(Uᵀ M_α X); ``area-optimal`` C (CᵀUᵀAUC)⁻¹ CᵀUᵀAX;
+    ``unit-columns`` C N⁻² Cᵀ UᵀX with N² = diag(CᵀC) (UᵀU = I).
+    """
+
+    def __init__(self, mesh: Mesh, u: np.ndarray, k: int, projection: str, measure: str,
+                 stiffness: sp.spmatrix | None = None):
+        check_choice("projection", projection, PROJECTIONS)
+        check_choice("measure", measure, MEASURES)
+        self.u = np.asfortranarray(u)
+        self.k, self.projection, self.measure = k, projection, measure
+        x = mesh.vertices
+        a = voronoi_areas(mesh)
+        self.x = x
+        self.ux = self.u.T @ x
+        r = x - self.u @ self.ux
+        self.rr = float((r * r).sum())
+        self.rar = float(a @ (r * r).sum(axis=1))
+        self.uar = self.u.T @ (a[:, None] * r)
+        self.uau = self._gram(a)
+        self.uax = self.u.T @ (a[:, None] * x)
+        centroid = a @ x / a.sum()
+        self.spread = float(a @ ((x - centroid) ** 2).sum(axis=1))
+        self.su = None if stiffness is None else self.project(stiffness)
+
+    def _gram(self, diag: np.ndarray) -> np.ndarray:
+        """Uᵀ diag(d) U (p × p) by one SYRK on (√d · U)."""
+        g = self.u.T @ (diag[:, None] * self.u)  # GEMM: faster than SYRK + copy here
+        return 0.5 * (g + g.T)
+
+    def project(self, matrix: sp.spmatrix) -> np.ndarray:
+        g = self.u.T @ (sp.csr_matrix(matrix) @ self.u)
+        return 0.5 * (g + g.T)
+
+    def ritz(self, mass: np.ndarray | sp.spmatrix, stiffness: sp.spmatrix | None = None):
+        """Ritz values (k,) and coefficients C (p, k) of (S_α, M_α) in U; mass a diagonal (n,)
+        or a sparse matrix."""
+        su = self.su if stiffness is None else self.project(stiffness)
+        mu = self._gram(mass) if isinstance(mass, np.ndarray) else self.project(mass)
+        # all p pairs by divide and conquer is faster than the subset driver for p ≲ 2k
+        lam, c = scipy.linalg.eigh(su, mu, driver="gvd", overwrite_a=stiffness is not None,
+                                   overwrite_b=True, check_finite=False)
+        return lam[:self.k], c[:, :self.k]
+
+    def error(self, mass: np.ndarray | sp.spmatrix, stiffness: sp.spmatrix | None = None,
+              ) -> float:
+        _, c = self.ritz(mass, stiffness)
+        if self.projection == "metric":
+            if isinstance(mass, np.ndarray):
+                umx = self.u.T @ (mass[:, None] * self.x)
+            else:
+                umx = self.u.T @ (mass @ self.x)
+            y = c @ (c.T @ umx)
+        elif self.projection == "area-optimal":
+            gram = c.T @ (self.uau @ c)
+            y = c @ np.linalg.solve(gram, c.T @ self.uax)
+        else:
+            norms2 = (c * c).sum(axis=0)
+            y = (c / norms2) @ (c.T @ self.ux)
+        z = self.ux - y
+        if self.measure in ("area", "relative-area"):
+            value = self.rar + 2.0 * float((z * self.uar).sum()) + float((z * (self.uau @ z)).sum())
+            value = max(value, 0.0)
+            return value / self.spread if self.measure == "relative-area" else value
+        value = max(self.rr + float((z * z).sum()), 0.0)
+        return float(np.sqrt(value)) if self.measure == "frobenius" else value
 
 
 def search_alpha_subspace(
@@ -68,8 +172,9 @@ def search_alpha_subspace(
     method = methods.get(method_name)
     params = dict(params or {})
     samples: list[AlphaSample] = []
+    k_ext = extended_k(k, mesh.n_vertices)
     exact: dict[float, tuple[Eigenbasis, float]] = {}
-    approx: dict[float, float] = {}
+    approx: dict[tuple, float] = {}
 
     def record(alpha: float, mse: float, stage: str) -> None:
         sample = AlphaSample(alpha, mse, stage)
@@ -80,72 +185,80 @@ def search_alpha_subspace(
     def solve_exact(alpha: float, stage: str) -> float:
         alpha = round(float(alpha), 12)
         if alpha not in exact:
-            basis = build_basis(mesh, method_name, k, {**params, "alpha": alpha}, solver)
+            basis = build_basis(mesh, method_name, k_ext, {**params, "alpha": alpha}, solver)
             mse = scores(mesh, basis, [k], projection, measure)[k]
             exact[alpha] = (basis, mse)
             record(alpha, mse, stage)
         return exact[alpha][1]
 
-    def operators(alpha: float):
+    def build(alpha: float):
         stiffness, mass = method.build(mesh, **method.resolve({**params, "alpha": alpha}))
         return sp.csr_matrix(stiffness), sp.csr_matrix(mass)
 
-    s0, _ = operators(0.0)
-    s1, _ = operators(1.0)
+    s0, m0 = build(0.0)
+    s1, m1 = build(1.0)
     fixed_stiffness = (s0 - s1).count_nonzero() == 0
-    cache: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray | None]] = {}
+    d0, d1 = _diagonal(m0), _diagonal(m1)
+    log_affine = False
+    if d0 is not None and d1 is not None and np.all(d0 > 0) and np.all(d1 > 0):
+        d_half = _diagonal(build(0.5)[1])
+        log_affine = d_half is not None and np.allclose(d_half, np.sqrt(d0 * d1), rtol=1e-10,
+                                                        atol=0)
+    cache: dict[tuple[float, ...], ReducedModel] = {}
 
-    def subspace(anchors: tuple[float, ...]):
+    def model(anchors: tuple[float, ...]) -> ReducedModel:
         if anchors not in cache:
             u = np.hstack([exact[a][0].eigenvectors for a in anchors])
             u, _ = np.linalg.qr(u)
-            cache.clear()
-            cache[anchors] = (u, u.T @ (s0 @ u) if fixed_stiffness else None)
+            if len(cache) >= 3:
+                cache.pop(next(iter(cache)))
+            cache[anchors] = ReducedModel(mesh, u, k, projection, measure,
+                                          s0 if fixed_stiffness else None)
         return cache[anchors]
 
-    def rr_mse(alpha: float, anchors: tuple[float, ...]) -> float:
-        u, su = subspace(anchors)
-        stiffness, mass = operators(alpha)
-        if su is None:
-            su = u.T @ (stiffness @ u)
-        mu = u.T @ (mass @ u)
-        lam, y = scipy.linalg.eigh(0.5 * (su + su.T), 0.5 * (mu + mu.T),
-                                   subset_by_index=[0, k - 1])
-        basis = Eigenbasis(lam, u @ y, mass, float("nan"), "rayleigh-ritz")
-        return scores(mesh, basis, [k], projection, measure)[k]
+    def operators_at(alpha: float):
+        if log_affine:
+            return d0 * (d1 / d0) ** alpha, None
+        stiffness, mass = build(alpha)
+        diag = _diagonal(mass)
+        return (mass if diag is None else diag), (None if fixed_stiffness else stiffness)
 
     def nearest(alpha: float, count: int = RR_ANCHORS) -> tuple[float, ...]:
         return tuple(sorted(sorted(exact, key=lambda a: (abs(a - alpha), a))[:count]))
 
-    def evaluate_approx(alpha: float) -> float:
+    def evaluate_approx(alpha: float, anchors: tuple[float, ...] | None = None) -> float:
         alpha = round(float(min(max(alpha, 0.0), 1.0)), 12)
         if alpha in exact:
             return exact[alpha][1]
-        key = (alpha, nearest(alpha))
+        key = (alpha, anchors or nearest(alpha))
         if key not in approx:
-            approx[key] = rr_mse(alpha, key[1])
+            approx[key] = model(key[1]).error(*operators_at(alpha))
             record(alpha, approx[key], "approx")
         return approx[key]
 
-    def approx_minimum(low: float, high: float) -> float:
-        low, high = max(low, 0.0), min(high, 1.0)
-        found = minimize_scalar(evaluate_approx, bounds=(low, high), method="bounded",
-                                options={"xatol": xtol / 5})
-        candidates = [(float(found.fun), float(found.x))]
-        candidates += [(m, a) for a, (_, m) in exact.items() if low <= a <= high]
+    def approx_minimum(grid: np.ndarray, anchors: tuple[float, ...] | None = None) -> float:
+        values = [evaluate_approx(a, anchors) for a in grid]
+        best = int(np.argmin(values))
+        low, high = grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]
+        found = minimize_scalar(lambda a: evaluate_approx(a, anchors), bounds=(low, high),
+                                method="bounded", options={"xatol": xtol / 5})
+        candidates = [(float(found.fun), float(found.x)), (values[best], float(grid[best]))]
         return min(candidates)[1]
 
     with threadpool_limits(limits=blas_threads()):
         for a in ANCHORS:
             solve_exact(a, "grid")
-        grid = np.linspace(0.0, 1.0, APPROX_GRID)
-        values = [evaluate_approx(a) for a in grid]
-        best = int(np.argmin(values))
-        alpha = approx_minimum(grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)])
+        # global approximate curve: each point in the span of its two nearest exact bases
+        alpha = approx_minimum(np.linspace(0.0, 1.0, APPROX_GRID))
         for _ in range(MAX_REFINE):
             solve_exact(alpha, "refine")
-            new = approx_minimum(alpha - LOCAL, alpha + LOCAL)
-            if abs(new - alpha) <= xtol / 2:
+            centre = round(float(alpha), 12)
+            # local curve in the span of the new exact basis alone (p = k + margin)
+            grid = centre + np.arange(-LOCAL, LOCAL + 1e-12, LOCAL_STEP)
+            grid = grid[(grid >= 0.0) & (grid <= 1.0)]
+            values = [evaluate_approx(a, (centre,)) for a in grid]
+            new = float(grid[int(np.argmin(values))])
+            if abs(new - alpha) <= xtol / 2 or round(new, 12) in exact:
                 break
             alpha = new
     winner = min(exact.items(), key=lambda item: item[1][1])

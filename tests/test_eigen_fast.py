@@ -87,7 +87,42 @@ def test_subspace_alpha_search_few_solves_and_exact_winner(sphere):
     # the winner's error is exact: recompute it with the baseline solver
     basis = build_basis(sphere, "interpolated", k, {"alpha": found.alpha}, "arpack")
     assert scores(sphere, basis, [k], "metric", "area")[k] == pytest.approx(found.mse, rel=1e-7)
-    # approximate samples follow the exact curve (Rayleigh–Ritz in 2k dimensions; ~10 % here)
+    # approximate samples follow the exact curve (Rayleigh–Ritz in one basis of k + margin)
     probe = next(s for s in found.samples if s.stage == "approx")
     basis = build_basis(sphere, "interpolated", k, {"alpha": probe.alpha}, "arpack")
     assert probe.mse == pytest.approx(scores(sphere, basis, [k], "metric", "area")[k], rel=0.25)
+
+
+@pytest.fixture(scope="module")
+def rr_bases(sphere):
+    return {a: build_basis(sphere, "interpolated", 40, {"alpha": a}, "arpack")
+            for a in (0.2, 0.25, 0.3)}
+
+
+@pytest.mark.parametrize("projection", ["metric", "area-optimal", "unit-columns"])
+@pytest.mark.parametrize("measure", ["area", "frobenius", "relative-area"])
+def test_reduced_model_matches_exact_scores(sphere, rr_bases, projection, measure):
+    """Reduced-coordinate error: exact at the anchors, close in between (interpolated)."""
+    from shaperep.alpha_fast import ReducedModel
+
+    k, method = 40, methods.get("interpolated")
+    bases = rr_bases
+    u, _ = np.linalg.qr(np.hstack([bases[0.2].eigenvectors, bases[0.3].eigenvectors]))
+    stiffness = method.build(sphere, **method.resolve({"alpha": 0.0}))[0]
+    model = ReducedModel(sphere, u, k, projection, measure, stiffness)
+    for alpha, rel in ((0.2, 1e-10), (0.25, 2e-3), (0.3, 1e-10)):
+        mass = method.build(sphere, **method.resolve({"alpha": alpha}))[1].diagonal()
+        exact = scores(sphere, bases[alpha], [k], projection, measure)[k]
+        assert model.error(mass) == pytest.approx(exact, rel=rel)
+
+
+def test_reduced_model_with_alpha_dependent_stiffness(sphere):
+    """equi-affine: the stiffness changes with α; projected per sample, exact at the anchor."""
+    from shaperep.alpha_fast import ReducedModel
+
+    k, method = 20, methods.get("equi-affine")
+    basis = build_basis(sphere, "equi-affine", k, {"alpha": 0.4}, "arpack")
+    stiffness, mass = method.build(sphere, **method.resolve({"alpha": 0.4}))
+    model = ReducedModel(sphere, np.linalg.qr(basis.eigenvectors)[0], k, "metric", "area")
+    value = model.error(sp.csr_matrix(mass).diagonal(), sp.csr_matrix(stiffness))
+    assert value == pytest.approx(scores(sphere, basis, [k], "metric", "area")[k], rel=1e-8)
