@@ -57,8 +57,9 @@ def test_interpolated_endpoints_are_lbo_and_scale_invariant(sphere3):
     assert _rel(s1, s_si) == 0.0 and _rel(m1, m_si) < 1e-15
 
 
-def test_equi_affine_at_zero_is_lbo(sphere3):
-    s0, m0 = methods.get("equi-affine").build(sphere3, alpha=0.0)
+@pytest.mark.parametrize("name", ["equi-affine", "curvedness"])
+def test_alpha_zero_is_lbo(name, sphere3):
+    s0, m0 = methods.get(name).build(sphere3, alpha=0.0)
     s_lbo, m_lbo = methods.get("lbo").build(sphere3)
     assert _rel(s0, s_lbo) < 1e-12 and _rel(m0, m_lbo) < 1e-12
 

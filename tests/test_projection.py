@@ -56,12 +56,12 @@ def test_lbo_error_bound(sphere3):
         assert projector.error(k, "area") <= 2 * area / basis.eigenvalues[k]
 
 
-@pytest.mark.parametrize("name", ["scale-invariant", "interpolated"])
+@pytest.mark.parametrize("name", ["scale-invariant", "interpolated", "curvedness"])
 def test_scale_invariance(name, sphere3):
     """Scaling by β leaves the eigenvector directions unchanged; the area MSE scales as β⁴."""
     beta = 3.7
     scaled = sphere3.with_vertices(sphere3.vertices * beta)
-    params = {"alpha": 0.6} if name == "interpolated" else {}
+    params = {} if name == "scale-invariant" else {"alpha": 0.6}
     a, b = build_basis(sphere3, name, 30, params), build_basis(scaled, name, 30, params)
     cos = np.abs(np.sum(a.eigenvectors * b.eigenvectors, axis=0)) / (
         np.linalg.norm(a.eigenvectors, axis=0) * np.linalg.norm(b.eigenvectors, axis=0))
