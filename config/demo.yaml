@@ -1,4 +1,5 @@
-# Demo: procedural shapes only (offline, built in code), < 2 minutes on 2 cores.
+# Demo: procedural shapes only (offline, built in code), about a minute on 2 cores:
+# bumpy-sphere level 4 (2562 V) and barbell level 2 (3810 V), k_max = 100.
 # Same structure as config/config.yaml (validated by workflow/schemas/config.schema.yaml).
 conventions: principled
 eps: 0.01
@@ -8,12 +9,12 @@ projections: [area-optimal]
 meshes:
   bumpy-sphere:
     source: "procedural:bumpy-sphere:4"
-    k: 50
+    k: 100
     close_holes: false
     view: {elev: 20, azim: -60, vertical_axis: z}
   barbell:
-    source: "procedural:barbell:1"
-    k: 50
+    source: "procedural:barbell:2"
+    k: 100
     close_holes: false
     view: {elev: 10, azim: -60, vertical_axis: z}
 methods:
@@ -23,7 +24,7 @@ methods:
   interpolated: {alpha: auto}
   equi-affine: {alpha: 0.3}
 alpha_search: {grid: 5, xtol: 0.05, measure: null, projection: null}
-mse_vs_k: [5, 10, 20, 30, 40, 50]
+mse_vs_k: [10, 25, 50, 75, 100]
 paper: []
 figures:
   fig1:

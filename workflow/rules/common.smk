@@ -108,10 +108,21 @@ def figure_panels(fig):
     return panels
 
 
+def scale_methods(mesh):
+    """Methods drawn in any figure of ``mesh``: their errors set the mesh's colour scale, so
+    all figures of one mesh share it."""
+    drawn = [p for f in FIGURES.values() if f["mesh"] == mesh for p in f["panels"]]
+    return [m for m in METHODS if m in drawn]
+
+
+def figure_scale_methods(wildcards):
+    return scale_methods(FIGURES[wildcards.fig]["mesh"])
+
+
 def figure_inputs(wildcards):
     mesh = FIGURES[wildcards.fig]["mesh"]
     files = {"mesh": f"results/meshes/{mesh}.npz"}
-    for i, method in enumerate(METHODS):
+    for i, method in enumerate(scale_methods(mesh)):
         files[f"scale{i}"] = basis_path(mesh, method)
     for i, p in enumerate(figure_panels(wildcards.fig)):
         for key in ("basis", "samples", "alpha"):

@@ -22,7 +22,7 @@ rule figure:
         runtime=20,
     params:
         panels=figure_params,
-        methods=METHODS,
+        methods=figure_scale_methods,
         k=figure_k,
         view=figure_view,
         title=figure_title,

@@ -1,7 +1,7 @@
 """Entry point of rule figure: reconstructions and α curves of one mesh (Figs 1–7).
 
-The colour scale comes from the reconstructions of *all* the mesh's bases (inputs scale0, …),
-so every figure of one mesh uses the same scale.
+The colour scale comes from the reconstructions of every method drawn in any figure of the mesh
+(inputs scale0, …), so all figures of one mesh use the same scale.
 """
 
 from shaperep.conventions import get_conventions
