@@ -99,6 +99,11 @@ def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
     again = run(["-n", "--configfile", "config/demo.yaml"], workdir)
     assert again.returncode == 0
     assert "Nothing to be done" in again.stdout + again.stderr
+    report = run(["--configfile", "config/demo.yaml", "--report", "results/report.html"],
+                 workdir)
+    assert report.returncode == 0, report.stdout[-2000:] + report.stderr[-2000:]
+    html = (workdir / "results" / "report.html").read_text()
+    assert "paper_comparison.csv" in html and "fig6.png" in html
 
 
 def test_slurm_profile_dry_run(tmp_path):
