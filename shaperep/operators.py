@@ -177,20 +177,35 @@ def anisotropic_operator(
     return stiffness, sp.diags(lump_to_vertices(mesh, corner)).tocsr()
 
 
-def conformal_mass(mesh: Mesh, vertex_weights: np.ndarray | None = None,
-                   face_weights: np.ndarray | None = None) -> sp.csr_matrix:
-    """Voronoi mass reweighted by a conformal factor: diag(a_i w_i) or Σ_f w_f·(Voronoi corners).
+CONFORMAL_MASS_KINDS = ("lumped", "full")
 
-    Give exactly one of ``vertex_weights`` (n,) or ``face_weights`` (m,); all must be > 0.
+
+def conformal_mass(mesh: Mesh, vertex_weights: np.ndarray | None = None,
+                   face_weights: np.ndarray | None = None,
+                   kind: str = "lumped") -> sp.csr_matrix:
+    """Voronoi mass reweighted by a conformal factor w > 0 (n, n), in L² · [w].
+
+    Give exactly one of ``vertex_weights`` (n,) or ``face_weights`` (m,).
+
+    ``lumped`` (default): diag(a_i w_i) for vertex weights, Σ_f w_f · (Voronoi corner areas)
+    for face weights. ``full``: the consistent P1 mass Σ_f w_f a_f/12 [[2,1,1],[1,2,1],[1,1,2]],
+    with w_f the mean of the corner weights when vertex weights are given.
     """
     if (vertex_weights is None) == (face_weights is None):
         raise MethodError("give exactly one of vertex_weights or face_weights")
-    if vertex_weights is not None:
-        w = np.asarray(vertex_weights, dtype=np.float64)
-        diag = voronoi_areas(mesh) * w
-    else:
-        w = np.asarray(face_weights, dtype=np.float64)
-        diag = lump_to_vertices(mesh, voronoi_corner_areas(mesh) * w[:, None])
+    if kind not in CONFORMAL_MASS_KINDS:
+        raise MethodError(f"mass kind must be one of {CONFORMAL_MASS_KINDS}, got {kind!r}")
+    w = np.asarray(vertex_weights if face_weights is None else face_weights, dtype=np.float64)
     if not np.all(np.isfinite(w)) or not np.all(w > 0):
         raise MethodError("conformal weights must be finite and positive (is ε = 0?)")
-    return sp.diags(diag).tocsr()
+    if kind == "full":
+        per_face = w[mesh.faces].mean(axis=1) if face_weights is None else w
+        local = (per_face * mesh.face_areas() / 12.0)[:, None, None] * (np.ones((3, 3))
+                                                                        + np.eye(3))
+        rows = np.repeat(mesh.faces, 3, axis=1).ravel()
+        cols = np.tile(mesh.faces, (1, 3)).ravel()
+        n = mesh.n_vertices
+        return sp.csr_matrix((local.ravel(), (rows, cols)), shape=(n, n))
+    if face_weights is None:
+        return sp.diags(voronoi_areas(mesh) * w).tocsr()
+    return sp.diags(lump_to_vertices(mesh, voronoi_corner_areas(mesh) * w[:, None])).tocsr()

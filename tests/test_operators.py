@@ -81,3 +81,13 @@ def test_anisotropic_rejects_non_spd_metric(sphere3):
     bad = np.broadcast_to(np.diag([1.0, -1.0]), (sphere3.n_faces, 2, 2))
     with pytest.raises(Exception, match="positive definite"):
         ops.anisotropic_operator(sphere3, bad)
+
+
+def test_full_conformal_mass_integrates_the_weight(sphere3):
+    """1ᵀ M_full 1 = Σ_f w_f a_f, and the full mass is SPD."""
+    w = np.random.default_rng(2).uniform(0.5, 2.0, sphere3.n_faces)
+    full = ops.conformal_mass(sphere3, face_weights=w, kind="full")
+    assert full.sum() == pytest.approx(float(w @ sphere3.face_areas()), rel=1e-12)
+    assert np.linalg.eigvalsh(full.toarray()).min() > 0
+    lumped = ops.conformal_mass(sphere3, face_weights=w)
+    assert lumped.sum() == pytest.approx(full.sum(), rel=1e-12)
