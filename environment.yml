@@ -17,4 +17,5 @@ dependencies:
   - jsonschema>=4
   - pyyaml>=6
   - cholespy>=2.2
+  - snakemake-executor-plugin-slurm>=1.0
   - pip
