@@ -25,6 +25,7 @@ include: "workflow/rules/bases.smk"
 include: "workflow/rules/mse.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/sensitivity.smk"
 
 
 rule all:

@@ -29,12 +29,19 @@ meshes:
     alpha: {equi-affine: 0.3}
     view: {elev: 10, azim: -60, vertical_axis: z}    # three-quarter front
 
+# {key: {method, params, alpha}}: `method` (default: the key) is the registry method, so a
+# variant is e.g. `interpolated-quadric: {method: interpolated, params: {estimator: quadric}}`.
 methods:
   graph-laplacian: {}
   lbo: {}
   scale-invariant: {}
-  interpolated: {alpha: auto}
+  interpolated: {alpha: auto}      # |K|: the paper's stated metric
   equi-affine: {alpha: auto}
+  curvedness: {alpha: auto}        # (κ1²+κ2²)/2 (igl quadric, radius 3): not in the paper
+
+# Methods reported beside the paper's rows of another method in paper_comparison.csv
+# (method = curvedness, compares_to = interpolated, paper = the paper's interpolated number).
+beside_paper: {curvedness: interpolated}
 
 alpha_search:
   grid: 6              # equispaced α in [0, 1] bracketing the minimum
@@ -80,14 +87,74 @@ figures:
   fig3:
     mesh: horse
     title: "Fig 3: error vs α"
-    panels: ["curve:interpolated", "curve:equi-affine"]
-  fig4: {mesh: horse, title: "Fig 4: optimal interpolated metric", panels: [interpolated]}
+    panels: ["curve:interpolated+curvedness", "curve:equi-affine"]
+  fig4:
+    mesh: horse
+    title: "Fig 4: optimal interpolated metric (and curvedness)"
+    panels: [interpolated, curvedness]
   fig5: {mesh: horse, title: "Fig 5: equi-affine interpolated metric", panels: [equi-affine]}
   fig6:
     mesh: armadillo
     title: "Fig 6: armadillo"
-    panels: [graph-laplacian, lbo, "curve:interpolated", interpolated]
+    panels: [graph-laplacian, lbo, "curve:interpolated+curvedness", interpolated, curvedness]
   fig7:
     mesh: centaur
     title: "Fig 7: centaur"
-    panels: [graph-laplacian, lbo, "curve:interpolated", interpolated]
+    panels: [graph-laplacian, lbo, "curve:interpolated+curvedness", interpolated, curvedness]
+
+# Sensitivity sweep (not part of `all`): `snakemake --cores 2 sensitivity` →
+# results/tables/sensitivity.csv and results/figures/sensitivity.png. Every quantity is one of
+# the paper's numbers at the paper's α; every choice changes one thing from the paper's setting
+# (its first setting, {}), the same for every shape. Bases come from the ordinary `basis` rule
+# (a mesh of `meshes` or below, a method key of `methods` or a variant below, α of the quantity).
+sensitivity:
+  meshes:
+    horse-open: {source: horse_ref, k: 300, close_holes: false}   # the file's two holes kept
+  methods:   # same form as `methods` (`method` required); used by the sweep only
+    lbo-barycentric: {method: lbo, params: {mass: barycentric}}
+    interpolated-quadric: {method: interpolated, params: {estimator: quadric}}
+    interpolated-eps1e-3: {method: interpolated, params: {eps: 0.001}}
+    interpolated-eps1e-1: {method: interpolated, params: {eps: 0.1}}
+    interpolated-face: {method: interpolated, params: {factor: face}}
+    interpolated-fullmass: {method: interpolated, params: {mass: full}}
+  quantities:
+    - {mesh: horse, method: graph-laplacian}
+    - {mesh: horse, method: lbo}
+    - {mesh: horse, method: scale-invariant}
+    - {mesh: horse, method: interpolated, alpha: 0.4}
+    - {mesh: armadillo, method: graph-laplacian}
+    - {mesh: armadillo, method: lbo}
+    - {mesh: armadillo, method: interpolated, alpha: 0.47}
+    - {mesh: centaur, method: graph-laplacian}
+    - {mesh: centaur, method: lbo}
+    - {mesh: centaur, method: interpolated, alpha: 0.015}
+    - {mesh: centaur, method: interpolated, alpha: 0.47}
+  choices:
+    mesh version:
+      meshes: [horse]
+      settings: {closed: {}, open: {mesh: horse-open}}
+    mass matrix:
+      methods: [lbo]
+      settings: {voronoi: {}, barycentric: {method: lbo-barycentric}}
+    curvature:
+      methods: [interpolated]
+      settings:
+        "|K| angle defect": {}
+        "|κ1κ2| quadric": {method: interpolated-quadric}
+        "(κ1²+κ2²)/2": {method: curvedness}
+    ε:
+      methods: [interpolated]
+      settings:
+        "1e-2": {}
+        "1e-3": {method: interpolated-eps1e-3}
+        "1e-1": {method: interpolated-eps1e-1}
+    conformal factor:
+      methods: [interpolated]
+      settings: {per vertex: {}, per face: {method: interpolated-face}}
+    interpolated mass:
+      methods: [interpolated]
+      settings: {lumped: {}, full: {method: interpolated-fullmass}}
+    projection:
+      settings: {paper: {}, area-optimal: {projection: area-optimal}}
+    normalisation:
+      settings: {none: {}, unit area: {normalisation: area}}

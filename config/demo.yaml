@@ -23,6 +23,8 @@ methods:
   scale-invariant: {}
   interpolated: {alpha: auto}
   equi-affine: {alpha: 0.3}
+  # a variant: another key for a registry method with other params
+  interpolated-quadric: {method: interpolated, params: {estimator: quadric}, alpha: 0.4}
 alpha_search: {grid: 5, xtol: 0.05, measure: null, projection: null}
 mse_vs_k: [10, 25, 50, 75, 100]
 paper: []
@@ -39,3 +41,22 @@ figures:
     mesh: barbell
     title: "Barbell: GL, LBO, α curve, optimal interpolated"
     panels: [graph-laplacian, lbo, "curve:interpolated", interpolated]
+# A small sweep (`snakemake --cores 2 --configfile config/demo.yaml sensitivity`); with no
+# paper numbers, its figure shows values relative to the first (reference) setting.
+sensitivity:
+  methods:
+    interpolated-eps1e-1: {method: interpolated, params: {eps: 0.1}}
+  quantities:
+    - {mesh: bumpy-sphere, method: lbo}
+    - {mesh: bumpy-sphere, method: interpolated, alpha: 0.4}
+  choices:
+    curvature:
+      methods: [interpolated]
+      settings: {"|K| angle defect": {}, "|κ1κ2| quadric": {method: interpolated-quadric}}
+    ε:
+      methods: [interpolated]
+      settings: {"1e-2": {}, "1e-1": {method: interpolated-eps1e-1}}
+    projection:
+      settings: {metric: {}, area-optimal: {projection: area-optimal}}
+    normalisation:
+      settings: {none: {}, unit area: {normalisation: area}}

@@ -1,9 +1,13 @@
 """The paper's experiments as jobs: prepare a mesh, build a basis, search α, score, the gallop.
 
 Each function is one workflow job (``workflow/scripts/*.py`` only unpack ``snakemake`` and call
-it). Everything numerical is delegated to :mod:`shaperep.pipeline`, :mod:`shaperep.projection`
-and :mod:`shaperep.alpha_search`; this module decides *what* is computed and writes it
-atomically (:func:`shaperep.io.atomic_path`) as tidy CSV/JSON/NPZ.
+it). Everything numerical is delegated to :mod:`shaperep.pipeline`, :mod:`shaperep.projection`,
+:mod:`shaperep.alpha_fast` and :mod:`shaperep.alpha_search`; this module decides *what* is
+computed and writes it atomically (:func:`shaperep.io.atomic_path`) as tidy CSV/JSON/NPZ.
+
+A method *key* (the workflow's method wildcard, a label in every table) may differ from the
+registry *method* it runs (config ``methods: {key: {method: ...}}``): jobs take the registry
+name for numerics and ``label`` for the tables.
 
 Score rows (see :data:`SCORE_COLUMNS`) are one per (mesh, method, α, k, projection, measure).
 """
@@ -25,7 +29,8 @@ import pandas as pd
 
 import methods
 import shaperep
-from shaperep.alpha_search import search_alpha
+from shaperep.alpha_fast import search_alpha_subspace, worth_subspace
+from shaperep.alpha_search import AlphaSample, search_alpha
 from shaperep.conventions import get_conventions
 from shaperep.eigen import Eigenbasis
 from shaperep.io import atomic_path, write_text
@@ -125,52 +130,76 @@ def basis_job(mesh_path: str | Path, method: str, k: int, params: Mapping[str, A
 def alpha_search_job(mesh_path: str | Path, method: str, k: int, params: Mapping[str, Any],
                      settings: Mapping[str, Any], conventions: str, samples_out: str | Path,
                      alpha_out: str | Path, basis_out: str | Path,
-                     solver: str | None = None) -> float:
+                     solver: str | None = None, label: str | None = None) -> float:
     """Search α ∈ [0, 1] minimising the error at k; write samples, α* and the basis at α*.
 
-    ``settings``: ``grid``, ``xtol``, ``measure`` and ``projection`` (``null`` means the
-    convention's own for this method).
+    The search is the one of :func:`shaperep.pipeline.run_mse` with ``alpha="auto"``: for
+    problems where it pays (:func:`shaperep.alpha_fast.worth_subspace`) the subspace search
+    (≤ 6 exact solves; the curve between them from Rayleigh–Ritz samples, stage ``approx``),
+    else every sample an exact solve (:func:`shaperep.alpha_search.search_alpha`, ``grid``
+    points of the config then Brent). Either way α* is the best *exactly* evaluated α and the
+    basis at α* is an exact solve of size k.
+
+    ``settings``: ``grid`` (exact search only), ``xtol``, ``measure`` and ``projection``
+    (``null`` means the convention's own for this method). ``label``: the method key written
+    to the tables (default ``method``).
     """
     mesh = read_mesh(mesh_path)
     k = min(int(k), mesh.n_vertices)
+    label = label or method
     conv = get_conventions(conventions)
     measure = settings.get("measure") or conv.measure
     projection = settings.get("projection") or conv.projection_for(method)
-    bases: dict[float, Eigenbasis] = {}
-    best: list[float] = []
+    xtol = float(settings.get("xtol", 5e-3))
+    kept: dict[float, Eigenbasis] = {}
     start = time.perf_counter()
 
-    def evaluate(alpha: float) -> float:
-        basis = build_basis(mesh, method, k, {**params, "alpha": alpha}, solver)
-        value = Projector(mesh, basis, projection).error(k, measure)
-        if not best or value < best[0]:
-            best[:] = [value]
-            bases.clear()
-            bases[alpha] = basis
-        log.info("α = %.4f  %s = %.6g  (%.1f s)", alpha, measure, value, basis.seconds)
-        return value
+    def progress(sample: AlphaSample) -> None:
+        log.info("%-6s α = %.4f  %s = %.6g  (%.1f s)", sample.stage, sample.alpha, measure,
+                 sample.mse, time.perf_counter() - start)
 
-    found = search_alpha(evaluate, grid=int(settings.get("grid", 6)),
-                         xtol=float(settings.get("xtol", 5e-3)))
-    seconds = time.perf_counter() - start
-    basis = bases.get(found.alpha)
-    if basis is None:  # the best sample is always the one kept; rebuild defensively
+    if worth_subspace(mesh.n_vertices, k):
+        engine = "subspace"
+        found = search_alpha_subspace(mesh, method, k, params, projection=projection,
+                                      measure=measure, solver=solver, xtol=xtol,
+                                      progress=progress)
+    else:
+        engine = "exact"
+        best: list[float] = []
+
+        def evaluate(alpha: float) -> float:
+            basis = build_basis(mesh, method, k, {**params, "alpha": alpha}, solver)
+            value = Projector(mesh, basis, projection).error(k, measure)
+            if not best or value < best[0]:
+                best[:] = [value]
+                kept.clear()
+                kept[alpha] = basis
+            return value
+
+        found = search_alpha(evaluate, grid=int(settings.get("grid", 6)), xtol=xtol,
+                             progress=progress)
+    basis = kept.get(found.alpha)
+    if basis is None:  # the subspace search solves k + margin pairs: solve α* at k
         basis = build_basis(mesh, method, k, {**params, "alpha": found.alpha}, solver)
+    seconds = time.perf_counter() - start
+    n_exact = sum(s.stage != "approx" for s in found.samples)
     info = dict(basis.info, alpha_search_seconds=seconds)
     Eigenbasis(basis.eigenvalues, basis.eigenvectors, basis.mass, basis.residual,
                basis.solver, basis.seconds, info).save(basis_out)
-    frame = pd.DataFrame([{"mesh": mesh.name, "method": method, "k": k, "measure": measure,
+    frame = pd.DataFrame([{"mesh": mesh.name, "method": label, "k": k, "measure": measure,
                            "projection": projection, "alpha": s.alpha, "mse": s.mse,
                            "stage": s.stage, "order": i}
                           for i, s in enumerate(found.samples)])
     write_csv(frame, samples_out)
-    write_text(alpha_out, json.dumps({"mesh": mesh.name, "method": method, "k": k,
+    write_text(alpha_out, json.dumps({"mesh": mesh.name, "method": label, "k": k,
                                       "alpha": found.alpha, "mse": found.mse,
                                       "measure": measure, "projection": projection,
-                                      "n_evaluations": found.n_evaluations,
+                                      "engine": engine, "n_evaluations": n_exact,
+                                      "n_approx": found.n_evaluations - n_exact,
                                       "seconds": seconds}, indent=2) + "\n")
-    log.info("α* = %.4f (%s = %.6g) after %d evaluations, %.1f s", found.alpha, measure,
-             found.mse, found.n_evaluations, seconds)
+    log.info("α* = %.4f (%s = %.6g) after %d exact and %d approximate evaluations (%s), "
+             "%.1f s", found.alpha, measure, found.mse, n_exact, found.n_evaluations - n_exact,
+             engine, seconds)
     return found.alpha
 
 
@@ -227,24 +256,108 @@ def score_job(mesh_path: str | Path, basis_path: str | Path, method: str, label:
 
 def gallop_job(basis_paths: Mapping[str, str], poses: Sequence[str], close_holes: bool,
                k: int, projections: Sequence[str], measures: Sequence[str], conventions: str,
-               out: str | Path) -> pd.DataFrame:
+               out: str | Path, registry: Mapping[str, str] | None = None) -> pd.DataFrame:
     """Reconstruct every pose with the one basis per method computed on the reference pose.
 
     The poses share the reference's connectivity; only the vertex positions change, so the
     basis (and its mass) stays fixed while the signal X is each pose's coordinates.
+    ``registry``: method key → registry method (default: the key).
     """
+    registry = dict(registry or {})
     rows = []
     bases = {method: Eigenbasis.load(path) for method, path in basis_paths.items()}
     for pose in poses:
         mesh = load_mesh(pose, close_holes=close_holes)
         for method, basis in bases.items():
-            projs = [p for p in projections_for(method, conventions, projections)]
+            projs = projections_for(registry.get(method, method), conventions, projections)
             for row in score_rows(mesh, basis, method, [k], projs, measures, conventions):
                 rows.append({"pose": pose, **row})
         log.info("pose %s done", pose)
     frame = pd.DataFrame(rows)
     write_csv(frame, out)
     return frame
+
+
+# --------------------------------------------------------------------------- sensitivity
+
+NORMALISATIONS = ("none", "area")
+
+
+def normalised(mesh: Mesh, normalisation: str) -> Mesh:
+    """``mesh`` as given (``none``) or scaled about the origin to unit total area (``area``).
+
+    Every operator here is scale-equivariant (cotangent stiffness is scale free, masses and
+    |K|-type weights scale uniformly, ε is relative to the median and the quadric radius is in
+    rings), so the basis computed on the file's mesh serves the scaled one; reconstruction is
+    linear in X, hence the scaled error is the file-unit error times 1/√area.
+    """
+    if normalisation == "none":
+        return mesh
+    if normalisation != "area":
+        raise ValueError(f"normalisation must be one of {NORMALISATIONS}, got {normalisation!r}")
+    return mesh.with_vertices(mesh.vertices / np.sqrt(mesh.total_area()))
+
+
+def variant_score_job(mesh_path: str | Path, basis_path: str | Path, method: str, label: str,
+                      projections: Sequence[str], measures: Sequence[str],
+                      normalisations: Sequence[str], conventions: str,
+                      out: str | Path) -> pd.DataFrame:
+    """Scores of one sweep basis at its own k for every projection × normalisation × measure
+    (:data:`SCORE_COLUMNS` plus ``normalisation``)."""
+    mesh = read_mesh(mesh_path)
+    basis = Eigenbasis.load(basis_path)
+    rows = []
+    for normalisation in normalisations:
+        scaled = normalised(mesh, normalisation)
+        for row in score_rows(scaled, basis, method, [basis.k], projections, measures,
+                              conventions, label):
+            rows.append({**row, "normalisation": normalisation})
+    frame = pd.DataFrame(rows, columns=[*SCORE_COLUMNS, "normalisation"])
+    write_csv(frame, out)
+    log.info("%s %s: %d rows", label, method, len(frame))
+    return frame
+
+
+def sensitivity_plan(sensitivity: Mapping[str, Any],
+                     paper: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """One entry per (quantity, choice, setting) of the config's ``sensitivity`` section.
+
+    A quantity is ``{mesh, method, alpha?, name?}`` (a method key, α fixed: the paper's); a
+    choice is ``{meshes?, methods?, settings}`` where ``meshes``/``methods`` restrict the
+    quantities it applies to and ``settings`` maps a setting name to an override of the
+    quantity: ``mesh`` (another mesh entry), ``method`` (another method key or sensitivity
+    variant), ``projection`` (default: the conventions'), ``normalisation`` (``none``/``area``).
+    The first setting of a choice is the paper's (normally ``{}``). Each entry names the basis
+    (mesh, method, α) and the scoring (projection, normalisation), plus the paper's value of
+    the quantity (``paper``: config ``paper`` entry of (mesh, method) at its k, if any).
+    """
+    printed = {(p["mesh"], p["method"]): float(p["mse"]) for p in paper}
+    plan = []
+    for q in sensitivity.get("quantities", []):
+        alpha = q.get("alpha")
+        name = q.get("name") or (q["method"] if alpha is None else f"{q['method']}@{alpha:g}")
+        for choice, spec in sensitivity.get("choices", {}).items():
+            if spec.get("meshes") and q["mesh"] not in spec["meshes"]:
+                continue
+            if spec.get("methods") and q["method"] not in spec["methods"]:
+                continue
+            for i, (setting, override) in enumerate(spec["settings"].items()):
+                override = override or {}
+                unknown = set(override) - {"mesh", "method", "projection", "normalisation"}
+                if unknown:
+                    raise ValueError(f"sensitivity choice {choice!r} setting {setting!r}: "
+                                     f"unknown override {sorted(unknown)}")
+                plan.append({
+                    "shape": q["mesh"], "quantity": name, "choice": choice,
+                    "setting": str(setting), "paper_setting": i == 0,
+                    "mesh": override.get("mesh", q["mesh"]),
+                    "method": override.get("method", q["method"]),
+                    "label": q["method"], "alpha": alpha,
+                    "projection": override.get("projection"),
+                    "normalisation": override.get("normalisation", "none"),
+                    "paper": printed.get((q["mesh"], q["method"])),
+                })
+    return plan
 
 
 def write_csv(frame: pd.DataFrame, out: str | Path) -> None:

@@ -6,7 +6,8 @@ One function per kind of figure:
   error |v − v̂| (one colour scale shared by all panels of a figure) and/or error-vs-α curves
   with α* (ours) and the paper's α* marked (Figs 1–7);
 - :func:`mse_vs_k_figure`: error against k, one line per method (one per shape);
-- :func:`gallop_figure`: poses reconstructed with one basis, two methods, per-pose error (Fig 8).
+- :func:`gallop_figure`: poses reconstructed with one basis, two methods, per-pose error (Fig 8);
+- :func:`sensitivity_figure`: ratio to the paper of every sweep setting, per choice and shape.
 
 Every function writes PNG and PDF (deterministic metadata) and returns its caption, which states
 the error values shown; the caption is also written as text beside the figure.
@@ -38,10 +39,11 @@ CMAP = "inferno_r"
 LIGHT = np.array([0.4, 0.8, 0.45])
 METHOD_COLOURS = {"graph-laplacian": "tab:gray", "lbo": "tab:blue",
                   "scale-invariant": "tab:green", "interpolated": "tab:red",
-                  "equi-affine": "tab:purple"}
+                  "equi-affine": "tab:purple", "curvedness": "tab:orange"}
 METHOD_LABELS = {"graph-laplacian": "graph Laplacian", "lbo": "LBO (regular)",
                  "scale-invariant": "scale invariant", "interpolated": "optimal interpolated",
-                 "equi-affine": "equi-affine interpolated"}
+                 "equi-affine": "equi-affine interpolated",
+                 "curvedness": "curvedness (κ1²+κ2²)/2"}
 STYLE = {"font.size": 9, "axes.titlesize": 9, "figure.dpi": 100, "savefig.dpi": 150}
 DEFAULT_VIEW = {"elev": 15.0, "azim": -60.0, "vertical_axis": "z"}
 
@@ -99,11 +101,20 @@ def save(fig, png: str | Path, pdf: str | Path, caption: str | None = None) -> N
 
 def _curve(ax, samples: pd.DataFrame, star: Mapping[str, Any], paper_alpha: float | None,
            method: str) -> str:
-    samples = samples.sort_values("alpha")
+    """One method's α curve on ``ax``: approximate (Rayleigh–Ritz) samples as a thin line,
+    exact solves as markers, α* (ours) as a star and dashed line, the paper's α* dotted."""
+    samples = samples.sort_values("alpha", kind="stable")
     colour = METHOD_COLOURS.get(method, "k")
-    ax.plot(samples["alpha"], samples["mse"], "o-", ms=3, color=colour, label=_label(method))
+    stage = samples["stage"] if "stage" in samples else pd.Series("grid", index=samples.index)
+    exact, approx = samples[stage != "approx"], samples[stage == "approx"]
+    if len(approx):
+        # the curve: approximate samples and exact ones together, in α order
+        ax.plot(samples["alpha"], samples["mse"], "-", lw=0.8, color=colour, alpha=0.8)
+        ax.plot(exact["alpha"], exact["mse"], "o", ms=4, color=colour, label=_label(method))
+    else:
+        ax.plot(exact["alpha"], exact["mse"], "o-", ms=3, color=colour, label=_label(method))
     ax.axvline(star["alpha"], color=colour, ls="--", lw=1)
-    ax.plot([star["alpha"]], [star["mse"]], "*", ms=12, color=colour,
+    ax.plot([star["alpha"]], [star["mse"]], "*", ms=12, color=colour, mec="k", mew=0.4,
             label=f"α* = {star['alpha']:.3f} (ours)")
     if paper_alpha is not None:
         ax.axvline(paper_alpha, color=colour, ls=":", lw=1.5,
@@ -111,10 +122,10 @@ def _curve(ax, samples: pd.DataFrame, star: Mapping[str, Any], paper_alpha: floa
     ax.set_xlabel("α")
     ax.set_ylabel(f"error ({star['measure']}, k = {star['k']})")
     ax.set_xlim(0, 1)
-    ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     text = (f"{_label(method)}: α* = {star['alpha']:.3f} with {star['measure']} = "
-            f"{star['mse']:.4g} ({len(samples)} evaluations)")
+            f"{star['mse']:.4g} ({len(exact)} exact solves")
+    text += f", {len(approx)} approximate samples)" if len(approx) else ")"
     if paper_alpha is not None:
         text += f"; the paper's α* = {paper_alpha:g}"
     return text
@@ -137,7 +148,9 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
                           png: str | Path, pdf: str | Path, caption_out: str | Path,
                           vmax: float | None = None) -> str:
     """Panels: ``{"kind": "reconstruction", "method", "basis", "projection", "paper"}`` or
-    ``{"kind": "curve", "method", "samples", "alpha", "paper_alpha"}`` (file paths).
+    ``{"kind": "curve", "curves": [{"method", "samples", "alpha", "paper_alpha"}, ...]}``
+    (file paths; several curves share one axes). Approximate samples (stage ``approx``) are
+    drawn as a thin line, exact solves as markers.
 
     ``vmax``: the colour scale's upper end (see :func:`error_scale`); default: the largest
     99th percentile of the errors shown."""
@@ -170,11 +183,15 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
             parts.append(text)
         else:
             ax = fig.add_subplot(1, len(panels), i)
-            samples = pd.read_csv(p["samples"])
-            star = json.loads(Path(p["alpha"]).read_text())
-            parts.append(_curve(ax, samples, star, p.get("paper_alpha"), p["method"]))
+            curves = p.get("curves") or [p]
+            for c in curves:
+                samples = pd.read_csv(c["samples"])
+                star = json.loads(Path(c["alpha"]).read_text())
+                parts.append(_curve(ax, samples, star, c.get("paper_alpha"), c["method"]))
+            ax.legend(fontsize=6 if len(curves) > 1 else 7)
             ax.set_box_aspect(0.9)
-            ax.set_title(f"{_label(p['method'])}: error vs α")
+            names = " and ".join(_label(c["method"]) for c in curves)
+            ax.set_title(textwrap.fill(f"{names}: error vs α", 40))
     fig.subplots_adjust(wspace=0.45)
     if recon:
         sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
@@ -265,6 +282,73 @@ def gallop_figure(poses: pd.DataFrame, reference: str, pose_meshes: Mapping[str,
     fig.suptitle(f"Gallop poses reconstructed with one basis from {reference} (k = {k})")
     caption = (f"Gallop, {len(poses['pose'].unique()) - 1} poses, one basis per method from "
                f"{reference}, k = {k}. " + "; ".join(parts) + ".")
+    save(fig, png, pdf, caption)
+    write_text(caption_out, caption + "\n")
+    return caption
+
+
+def sensitivity_figure(table: pd.DataFrame, png: str | Path, pdf: str | Path,
+                       caption_out: str | Path) -> str:
+    """One panel per choice: ratio value / paper of every setting, one marker per quantity
+    (colour: shape), the paper's setting filled, others open; 1 = the paper's number."""
+    plt.rcParams.update(STYLE)
+    table = table.copy()
+    # quantities without a paper number (e.g. the demo): relative to the paper's setting
+    base = table[table["paper_setting"].astype(bool)].set_index(
+        ["shape", "quantity", "choice"])["value"]
+    keys = list(zip(table["shape"], table["quantity"], table["choice"], strict=True))
+    relative = table["value"] / [base.get(key, float("nan")) for key in keys]
+    table["ratio"] = table["ratio"].where(table["ratio"].notna(), relative)
+    table = table[table["ratio"].notna()]
+    choices = list(dict.fromkeys(table["choice"]))
+    shapes = list(dict.fromkeys(table["shape"]))
+    colours = dict(zip(shapes, plt.get_cmap("tab10").colors, strict=False))
+    n_cols = min(4, len(choices))
+    n_rows = -(-len(choices) // n_cols)
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.4 * n_cols, 2.9 * n_rows),
+                             squeeze=False)
+    parts = []
+    for ax, choice in zip(axes.flat, choices, strict=False):
+        rows = table[table["choice"] == choice]
+        settings = list(dict.fromkeys(rows["setting"]))
+        quantities = list(dict.fromkeys(zip(rows["shape"], rows["quantity"], strict=True)))
+        width = 0.8 / max(len(quantities), 1)
+        for j, (shape, quantity) in enumerate(quantities):
+            q = rows[(rows["shape"] == shape) & (rows["quantity"] == quantity)]
+            x = [settings.index(s) - 0.4 + (j + 0.5) * width for s in q["setting"]]
+            ax.plot(x, q["ratio"], "-", lw=0.6, color=colours[shape], alpha=0.6)
+            for xi, (_, r) in zip(x, q.iterrows(), strict=True):
+                ax.plot([xi], [r["ratio"]], "o", ms=4, color=colours[shape],
+                        mfc=colours[shape] if r["paper_setting"] else "white")
+            if j < 12:
+                ax.annotate(quantity.replace("graph-laplacian", "GL").replace(
+                                "scale-invariant", "SI").replace("interpolated", "int"),
+                            (x[-1], q["ratio"].iloc[-1]), fontsize=5, xytext=(2, 0),
+                            textcoords="offset points", va="center")
+        ax.axhline(1.0, color="k", lw=0.8, ls=":")
+        ax.set_xticks(range(len(settings)), settings, fontsize=7)
+        ax.set_title(choice)
+        ax.set_ylabel("ours / paper" if rows["paper"].notna().all()
+                      else "ours / paper (or / paper's setting)")
+        ax.grid(alpha=0.3, axis="y")
+        if rows["ratio"].max() / max(rows["ratio"].min(), 1e-300) > 20:
+            ax.set_yscale("log")
+        spread = rows.groupby(["shape", "quantity"], sort=False)["ratio"]
+        worst = (spread.max() / spread.min()).max()
+        parts.append(f"{choice}: ratio moves up to ×{worst:.3g}")
+    for ax in list(axes.flat)[len(choices):]:
+        ax.set_axis_off()
+    handles = [plt.Line2D([], [], marker="o", ls="", color=c, label=s)
+               for s, c in colours.items()]
+    handles += [plt.Line2D([], [], marker="o", ls="", color="k", label="paper's setting"),
+                plt.Line2D([], [], marker="o", ls="", color="k", mfc="white",
+                           label="other setting")]
+    fig.legend(handles=handles, loc="upper right", fontsize=7, ncol=len(handles))
+    fig.suptitle("Sensitivity: one choice at a time from the paper's setting", x=0.3)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    caption = ("Ratio of our number to the paper's for every sweep setting (one choice changed "
+               "at a time from the paper's setting; filled markers: the paper's setting). "
+               + "; ".join(parts) + ".")
     save(fig, png, pdf, caption)
     write_text(caption_out, caption + "\n")
     return caption

@@ -4,6 +4,8 @@ Usage (documented in docs/reproduction.md)::
 
     python -m shaperep.regression check  tests/golden/fast.csv       # compare, print moved rows
     python -m shaperep.regression update tests/golden/fast.csv       # regenerate after a change
+    python -m shaperep.regression check-paper results/tables/paper_comparison.csv
+                                        # a workflow run against tests/golden/paper_comparison.csv
 
 A case is (mesh spec, method, parameters, k); each row of the table is one (case, projection,
 measure) with the score and the k-th eigenvalue. ``mirror`` cases (real meshes) are skipped
@@ -28,6 +30,10 @@ from shaperep.pipeline import build_basis, scores
 KEY_COLUMNS = ["mesh", "method", "params", "k", "projection", "measure"]
 VALUE_COLUMNS = ["score", "eigenvalue_k"]
 DEFAULT_RTOL = 1e-6
+#: The paper-comparison golden (workflow/README.md): key columns and the compared value.
+PAPER_GOLDEN = Path(__file__).resolve().parents[1] / "tests" / "golden" / "paper_comparison.csv"
+PAPER_KEY_COLUMNS = ["mesh", "method", "compares_to", "k", "quantity", "measure", "projection"]
+PAPER_VALUE_COLUMNS = ["ours"]
 
 
 @dataclass(frozen=True)
@@ -91,16 +97,19 @@ def compute_table(cases=FAST_CASES, ks_fraction=(0.5, 1.0)) -> pd.DataFrame:
 
 
 def compare(expected: pd.DataFrame, actual: pd.DataFrame, rtol: float = DEFAULT_RTOL,
-            atol_fraction: float = 1e-12) -> pd.DataFrame:
+            atol_fraction: float = 1e-12, key_columns: list[str] | None = None,
+            value_columns: list[str] | None = None) -> pd.DataFrame:
     """Rows whose values moved beyond ``rtol`` (or that are missing on one side).
 
     Eigenvalues near zero (the constant mode) are compared with an absolute tolerance of
-    ``atol_fraction`` times the largest eigenvalue of the table.
+    ``atol_fraction`` times the largest eigenvalue of the table. ``key_columns`` /
+    ``value_columns``: default :data:`KEY_COLUMNS` / :data:`VALUE_COLUMNS`.
     """
-    merged = expected.merge(actual, on=KEY_COLUMNS, how="outer", suffixes=("_golden", "_now"),
+    key_columns = key_columns or KEY_COLUMNS
+    merged = expected.merge(actual, on=key_columns, how="outer", suffixes=("_golden", "_now"),
                             indicator=True)
     moved = merged["_merge"] != "both"
-    for column in VALUE_COLUMNS:
+    for column in value_columns or VALUE_COLUMNS:
         golden, now = merged[f"{column}_golden"], merged[f"{column}_now"]
         atol = atol_fraction * float(expected[column].abs().max())
         moved |= (now - golden).abs() > rtol * golden.abs() + atol
@@ -108,8 +117,10 @@ def compare(expected: pd.DataFrame, actual: pd.DataFrame, rtol: float = DEFAULT_
     return merged[moved].drop(columns="_merge")
 
 
-def format_diff(diff: pd.DataFrame) -> str:
-    columns = KEY_COLUMNS + [c for c in diff.columns if c.startswith(("score", "eigenvalue"))]
+def format_diff(diff: pd.DataFrame, key_columns: list[str] | None = None,
+                value_columns: list[str] | None = None) -> str:
+    prefixes = tuple(value_columns or ("score", "eigenvalue"))
+    columns = (key_columns or KEY_COLUMNS) + [c for c in diff.columns if c.startswith(prefixes)]
     with pd.option_context("display.width", 200, "display.max_columns", 30,
                            "display.float_format", "{:.9g}".format):
         return diff[columns].to_string(index=False)
@@ -118,10 +129,15 @@ def format_diff(diff: pd.DataFrame) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m shaperep.regression",
                                      description="check or regenerate a golden score table")
-    parser.add_argument("action", choices=["check", "update"])
-    parser.add_argument("table", type=Path)
+    parser.add_argument("action", choices=["check", "update", "check-paper"])
+    parser.add_argument("table", type=Path, help="golden table (check-paper: a fresh "
+                        "results/tables/paper_comparison.csv)")
     parser.add_argument("--rtol", type=float, default=DEFAULT_RTOL)
+    parser.add_argument("--golden", type=Path, default=PAPER_GOLDEN,
+                        help="check-paper: the golden paper comparison")
     args = parser.parse_args(argv)
+    if args.action == "check-paper":
+        return check_paper(args.table, args.golden, args.rtol)
     actual = compute_table()
     if args.action == "update":
         args.table.parent.mkdir(parents=True, exist_ok=True)
@@ -135,6 +151,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{len(actual)} rows match {args.table} within rtol {args.rtol:g}")
         return 0
     print(f"{len(diff)} rows moved beyond rtol {args.rtol:g}:\n{format_diff(diff)}")
+    return 1
+
+
+def check_paper(table: Path, golden: Path = PAPER_GOLDEN, rtol: float = DEFAULT_RTOL) -> int:
+    """Compare a workflow's paper_comparison.csv (column ``ours``) with the golden one."""
+    expected, actual = pd.read_csv(golden), pd.read_csv(table)
+    diff = compare(expected, actual, rtol, 0.0, PAPER_KEY_COLUMNS, PAPER_VALUE_COLUMNS)
+    if diff.empty:
+        print(f"{len(actual)} rows of {table} match {golden} within rtol {rtol:g}")
+        return 0
+    print(f"{len(diff)} rows moved beyond rtol {rtol:g} (or missing on one side):\n"
+          f"{format_diff(diff, PAPER_KEY_COLUMNS, PAPER_VALUE_COLUMNS)}")
     return 1
 
 

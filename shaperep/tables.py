@@ -16,8 +16,13 @@ import pandas as pd
 from shaperep.conventions import get_conventions
 from shaperep.experiments import write_csv
 
-COMPARISON_COLUMNS = ["mesh", "method", "k", "quantity", "measure", "projection", "alpha",
-                      "paper", "ours", "ratio"]
+COMPARISON_COLUMNS = ["mesh", "method", "compares_to", "k", "quantity", "measure",
+                      "projection", "alpha", "paper", "ours", "ratio"]
+#: Key columns of paper_comparison.csv (a row's identity; the golden check compares ``ours``).
+COMPARISON_KEY = ["mesh", "method", "compares_to", "k", "quantity", "measure", "projection"]
+SENSITIVITY_COLUMNS = ["shape", "quantity", "choice", "setting", "value", "paper", "ratio",
+                       "measure", "projection", "normalisation", "paper_setting", "mesh",
+                       "method", "alpha", "k"]
 KEY = ["mesh", "n_vertices", "method", "alpha", "k", "projection", "measure", "mse", "seconds"]
 
 
@@ -85,13 +90,22 @@ def poses_table(gallop_path: str | Path, out: str | Path) -> pd.DataFrame:
 def paper_comparison_table(mse_path: str | Path, poses_path: str | Path | None,
                            alpha_paths: Sequence[str | Path], paper: Sequence[Mapping[str, Any]],
                            conventions: str, extra_projections: Sequence[str],
-                           out: str | Path) -> pd.DataFrame:
+                           out: str | Path, beside: Mapping[str, str] | None = None,
+                           registry: Mapping[str, str] | None = None) -> pd.DataFrame:
     """Every number the paper reports (MSE, α*) beside ours and the ratio ours / paper.
 
     MSE rows use the convention's measure; the convention's projection comes first, then the
     extra projections (e.g. area-optimal) so the better-posed value sits beside the paper's.
+
+    ``beside``: {method key: paper method}, e.g. ``{curvedness: interpolated}``: for every
+    paper row of the paper method, the same rows for that method are added *beside* it (method
+    = the key, ``compares_to`` = the paper's method, ``paper`` = the paper's number for its
+    method). ``compares_to`` is the paper's method on every row. ``registry``: method key →
+    registry method (for the convention's projection; default: the key).
     """
     conv = get_conventions(conventions)
+    registry = dict(registry or {})
+    beside = dict(beside or {})
     scores = pd.read_csv(mse_path)
     if poses_path is not None:
         poses = pd.read_csv(poses_path)
@@ -101,24 +115,66 @@ def paper_comparison_table(mse_path: str | Path, poses_path: str | Path | None,
              for s in (json.loads(Path(p).read_text()) for p in alpha_paths)}
     rows = []
     for entry in paper:
-        mesh, method, k = entry["mesh"], entry["method"], int(entry["k"])
-        projections = list(dict.fromkeys([conv.projection_for(method), *extra_projections]))
-        for projection in projections:
-            hit = scores[(scores["mesh"] == mesh) & (scores["method"] == method)
-                         & (scores["k"] == k) & (scores["projection"] == projection)
-                         & (scores["measure"] == conv.measure)]
-            ours = float(hit["mse"].iloc[0]) if len(hit) else float("nan")
-            alpha = hit["alpha"].iloc[0] if len(hit) else None
-            rows.append({"mesh": mesh, "method": method, "k": k, "quantity": "mse",
-                         "measure": conv.measure, "projection": projection,
-                         "alpha": alpha, "paper": entry["mse"], "ours": ours,
-                         "ratio": ours / entry["mse"]})
-        if entry.get("alpha") is not None and (mesh, method) in stars:
-            ours = float(stars[(mesh, method)])
-            rows.append({"mesh": mesh, "method": method, "k": k, "quantity": "alpha_star",
-                         "measure": conv.measure, "projection": conv.projection_for(method),
-                         "alpha": ours, "paper": entry["alpha"], "ours": ours,
-                         "ratio": ours / entry["alpha"] if entry["alpha"] else float("nan")})
+        mesh, printed, k = entry["mesh"], entry["method"], int(entry["k"])
+        alongside = [key for key, target in beside.items() if target == printed]
+        for method in [printed, *alongside]:
+            if method != printed and not ((scores["mesh"] == mesh)
+                                          & (scores["method"] == method)).any():
+                continue  # a method beside the paper that this mesh (e.g. gallop) lacks
+            own = conv.projection_for(registry.get(method, method))
+            for projection in dict.fromkeys([own, *extra_projections]):
+                hit = scores[(scores["mesh"] == mesh) & (scores["method"] == method)
+                             & (scores["k"] == k) & (scores["projection"] == projection)
+                             & (scores["measure"] == conv.measure)]
+                ours = float(hit["mse"].iloc[0]) if len(hit) else float("nan")
+                alpha = hit["alpha"].iloc[0] if len(hit) else None
+                rows.append({"mesh": mesh, "method": method, "compares_to": printed, "k": k,
+                             "quantity": "mse", "measure": conv.measure,
+                             "projection": projection, "alpha": alpha, "paper": entry["mse"],
+                             "ours": ours, "ratio": ours / entry["mse"]})
+            if entry.get("alpha") is not None and (mesh, method) in stars:
+                ours = float(stars[(mesh, method)])
+                rows.append({"mesh": mesh, "method": method, "compares_to": printed, "k": k,
+                             "quantity": "alpha_star", "measure": conv.measure,
+                             "projection": own, "alpha": ours, "paper": entry["alpha"],
+                             "ours": ours, "ratio": ours / entry["alpha"] if entry["alpha"]
+                             else float("nan")})
     table = pd.DataFrame(rows, columns=COMPARISON_COLUMNS)
+    write_csv(table, out)
+    return table
+
+
+def sensitivity_table(score_paths: Sequence[str | Path], plan: Sequence[Mapping[str, Any]],
+                      out: str | Path) -> pd.DataFrame:
+    """One row per (shape, quantity, choice, setting) of the sweep (``plan``: entries of
+    :func:`shaperep.experiments.sensitivity_plan`): the value in the conventions' measure at
+    the shape's k, the paper's value of the quantity and ratio = value / paper.
+
+    ``projection`` is the setting's, else the conventions' projection of the quantity's method
+    (the first projection scored for its basis).
+    """
+    scores = read_all(score_paths)
+    rows = []
+    for p in plan:
+        hit = scores[(scores["mesh"] == p["mesh"]) & (scores["method"] == p["method"])
+                     & (scores["normalisation"] == p["normalisation"])]
+        if p["alpha"] is None:
+            hit = hit[hit["alpha"].isna()]
+        else:
+            hit = hit[(hit["alpha"] - float(p["alpha"])).abs() < 1e-9]
+        own = hit["projection"].iloc[0] if len(hit) else None  # the method's own comes first
+        projection = p["projection"] or own
+        hit = hit[hit["projection"] == projection]
+        value = float(hit["mse"].iloc[0]) if len(hit) else float("nan")
+        paper = p.get("paper")
+        rows.append({"shape": p["shape"], "quantity": p["quantity"], "choice": p["choice"],
+                     "setting": p["setting"], "value": value, "paper": paper,
+                     "ratio": value / paper if paper else float("nan"),
+                     "measure": hit["measure"].iloc[0] if len(hit) else None,
+                     "projection": projection, "normalisation": p["normalisation"],
+                     "paper_setting": bool(p["paper_setting"]), "mesh": p["mesh"],
+                     "method": p["method"], "alpha": p["alpha"],
+                     "k": int(hit["k"].iloc[0]) if len(hit) else None})
+    table = pd.DataFrame(rows, columns=SENSITIVITY_COLUMNS)
     write_csv(table, out)
     return table

@@ -18,6 +18,7 @@ rule basis:
         mem_mb=4000,
         runtime=60,
     params:
+        method=registry_of,
         k=mesh_k,
         alpha=tag_alpha,
         method_params=method_params,

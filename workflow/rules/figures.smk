@@ -51,6 +51,7 @@ rule mse_vs_k_figure:
         mem_mb=1000,
         runtime=10,
     params:
+        registry=registry_map(METHODS),
         conventions=config["conventions"],
     script:
         "../scripts/mse_vs_k_figure.py"
@@ -78,6 +79,7 @@ rule gallop_figure:
         runtime=20,
     params:
         gallop=GALLOP,
+        registry=registry_map(GALLOP["methods"]) if GALLOP else {},
         view=config["meshes"][GALLOP["reference"]].get("view", {}) if GALLOP else {},
         conventions=config["conventions"],
     script:

@@ -20,6 +20,7 @@ rule alpha_search:
         mem_mb=4000,
         runtime=360,
     params:
+        method=registry_of,
         k=mesh_k,
         method_params=method_params,
         settings=config["alpha_search"],
@@ -45,6 +46,7 @@ rule score:
         mem_mb=3000,
         runtime=30,
     params:
+        method=registry_of,
         ks=config["mse_vs_k"],
         projections=config.get("projections", []),
         measures=config.get("measures", []),
@@ -70,6 +72,7 @@ rule gallop:
         runtime=60,
     params:
         gallop=GALLOP,
+        registry=registry_map(GALLOP["methods"]) if GALLOP else {},
         projections=config.get("projections", []),
         measures=config.get("measures", []),
         conventions=config["conventions"],

@@ -111,6 +111,8 @@ rule paper_comparison_table:
         runtime=10,
     params:
         paper=config.get("paper", []),
+        beside=config.get("beside_paper", {}),
+        registry=registry_map(METHODS),
         conventions=config["conventions"],
         projections=config.get("projections", []),
     script:

@@ -2,9 +2,54 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: shaperep workflow configuration (config/config.yaml, config/demo.yaml)
 type: object
 definitions:
-  method_name:
+  registry_name:
+    description: a method of the registry (methods/*.py; see `shaperep methods`)
     type: string
-    enum: [graph-laplacian, lbo, scale-invariant, interpolated, equi-affine]
+    enum: [graph-laplacian, lbo, scale-invariant, interpolated, equi-affine, curvedness]
+  method_name:
+    description: a key of `methods` (or of `sensitivity.methods`)
+    type: string
+    pattern: "^[a-z][a-z0-9-]*$"
+  method_entry:
+    type: object
+    properties:
+      method:
+        $ref: "#/definitions/registry_name"
+        description: "the registry method this entry runs (default: the key)"
+      params: {type: object, description: "method parameters (see `shaperep methods`)"}
+      alpha: {$ref: "#/definitions/alpha"}
+    additionalProperties: false
+  variant_entry:
+    description: a key that is not a registry name must say which registry method it runs
+    allOf:
+      - {$ref: "#/definitions/method_entry"}
+      - {required: [method]}
+  methods:
+    type: object
+    minProperties: 1
+    propertyNames: {$ref: "#/definitions/method_name"}
+    properties:
+      graph-laplacian: {$ref: "#/definitions/method_entry"}
+      lbo: {$ref: "#/definitions/method_entry"}
+      scale-invariant: {$ref: "#/definitions/method_entry"}
+      interpolated: {$ref: "#/definitions/method_entry"}
+      equi-affine: {$ref: "#/definitions/method_entry"}
+      curvedness: {$ref: "#/definitions/method_entry"}
+    additionalProperties: {$ref: "#/definitions/variant_entry"}
+  mesh_entry:
+    type: object
+    properties:
+      source: {type: string, description: "registry name, file or procedural:NAME[:LEVEL]"}
+      k: {type: integer, minimum: 1, description: "k_max: the basis size (the paper's k)"}
+      close_holes: {type: boolean, default: false}
+      alpha:
+        type: object
+        description: per-method α overrides for this mesh
+        propertyNames: {$ref: "#/definitions/method_name"}
+        additionalProperties: {$ref: "#/definitions/alpha"}
+      view: {$ref: "#/definitions/view"}
+    required: [source, k]
+    additionalProperties: false
   alpha:
     description: a fixed α in [0, 1], "auto" for the α search, or null (method default)
     oneOf:
@@ -42,30 +87,12 @@ properties:
     type: object
     minProperties: 1
     propertyNames: {pattern: "^[A-Za-z0-9-]+$"}
-    additionalProperties:
-      type: object
-      properties:
-        source: {type: string, description: "registry name, file or procedural:NAME[:LEVEL]"}
-        k: {type: integer, minimum: 1, description: "k_max: the basis size (the paper's k)"}
-        close_holes: {type: boolean, default: false}
-        alpha:
-          type: object
-          description: per-method α overrides for this mesh
-          propertyNames: {$ref: "#/definitions/method_name"}
-          additionalProperties: {$ref: "#/definitions/alpha"}
-        view: {$ref: "#/definitions/view"}
-      required: [source, k]
-      additionalProperties: false
+    additionalProperties: {$ref: "#/definitions/mesh_entry"}
   methods:
-    type: object
-    minProperties: 1
-    propertyNames: {$ref: "#/definitions/method_name"}
-    additionalProperties:
-      type: object
-      properties:
-        params: {type: object, description: "method parameters (see `shaperep methods`)"}
-        alpha: {$ref: "#/definitions/alpha"}
-      additionalProperties: false
+    $ref: "#/definitions/methods"
+    description: >-
+      {key: {method, params, alpha}}; `method` (default: the key) is the registry method, so
+      one registry method may appear under several keys with different params
   alpha_search:
     type: object
     properties:
@@ -113,8 +140,66 @@ properties:
         panels:
           type: array
           minItems: 1
-          items: {type: string, pattern: "^(curve:)?[a-z-]+$"}
+          items:
+            type: string
+            pattern: "^(curve:[a-z0-9-]+([+][a-z0-9-]+)*|[a-z0-9-]+)$"
+            description: a method (its reconstruction) or curve:A[+B...] (α curves, one axes)
       required: [mesh, title, panels]
       additionalProperties: false
+  beside_paper:
+    type: object
+    description: >-
+      {method: paper method}: paper_comparison.csv adds this method's rows beside every
+      paper row of the paper method (compares_to = the paper method)
+    propertyNames: {$ref: "#/definitions/method_name"}
+    additionalProperties: {$ref: "#/definitions/method_name"}
+  sensitivity:
+    type: [object, "null"]
+    description: the sweep of the target rule `sensitivity` (one choice at a time)
+    properties:
+      meshes:
+        type: object
+        propertyNames: {pattern: "^[A-Za-z0-9-]+$"}
+        additionalProperties: {$ref: "#/definitions/mesh_entry"}
+      methods:
+        type: object
+        propertyNames: {$ref: "#/definitions/method_name"}
+        additionalProperties: {$ref: "#/definitions/variant_entry"}
+      quantities:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          properties:
+            mesh: {type: string}
+            method: {$ref: "#/definitions/method_name"}
+            alpha: {type: number, minimum: 0, maximum: 1}
+            name: {type: string}
+          required: [mesh, method]
+          additionalProperties: false
+      choices:
+        type: object
+        minProperties: 1
+        additionalProperties:
+          type: object
+          properties:
+            meshes: {type: array, items: {type: string}}
+            methods: {type: array, items: {$ref: "#/definitions/method_name"}}
+            settings:
+              type: object
+              minProperties: 2
+              description: setting name → override; the first is the paper's setting
+              additionalProperties:
+                type: object
+                properties:
+                  mesh: {type: string}
+                  method: {$ref: "#/definitions/method_name"}
+                  projection: {type: string, enum: [metric, area-optimal, unit-columns]}
+                  normalisation: {type: string, enum: [none, area]}
+                additionalProperties: false
+          required: [settings]
+          additionalProperties: false
+    required: [quantities, choices]
+    additionalProperties: false
 required: [conventions, eps, meshes, methods, alpha_search, mse_vs_k]
 additionalProperties: false

@@ -6,8 +6,9 @@ from shaperep.experiments import alpha_search_job, job_log, method_params
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]), threadpool_limits(sm.threads):
-    params = method_params(sm.wildcards.method, sm.params.method_params, sm.params.conventions,
+    params = method_params(sm.params.method, sm.params.method_params, sm.params.conventions,
                            sm.params.eps)
-    alpha_search_job(sm.input.mesh, sm.wildcards.method, sm.params.k, params,
+    alpha_search_job(sm.input.mesh, sm.params.method, sm.params.k, params,
                      sm.params.settings, sm.params.conventions, sm.output.samples,
-                     sm.output.alpha, sm.output.basis, sm.params.solver)
+                     sm.output.alpha, sm.output.basis, sm.params.solver,
+                     label=sm.wildcards.method)

@@ -12,9 +12,14 @@ sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):
     conv = get_conventions(sm.params.conventions)
     mesh = read_mesh(sm.input.mesh)
-    panels = [dict(p, projection=conv.projection_for(p["method"])) for p in sm.params.panels]
-    scale = [(getattr(sm.input, f"scale{i}"), conv.projection_for(m))
-             for i, m in enumerate(sm.params.methods)]
+    panels = [dict(p, projection=conv.projection_for(p.get("registry", p["method"])))
+              for p in sm.params.panels]
+    for i, p in enumerate(panels):  # the α curves of one panel: file paths from the inputs
+        p["curves"] = [dict(c, samples=getattr(sm.input, f"samples{i}_{j}"),
+                            alpha=getattr(sm.input, f"alpha{i}_{j}"))
+                       for j, c in enumerate(p.get("curves", []))]
+    scale = [(getattr(sm.input, f"scale{i}"), conv.projection_for(registry))
+             for i, registry in enumerate(sm.params.methods.values())]
     reconstruction_figure(mesh, panels, sm.params.k, conv.measure, sm.params.view,
                           sm.params.title, sm.output.png, sm.output.pdf, sm.output.caption,
                           vmax=error_scale(mesh, scale, sm.params.k))

@@ -8,4 +8,4 @@ with job_log(sm.log[0]):
     bases = {m: getattr(sm.input, f"basis_{i}") for i, m in enumerate(gallop["methods"])}
     gallop_job(bases, gallop["poses"], gallop.get("close_holes", False), gallop["k"],
                sm.params.projections, measures_for(sm.params.conventions, sm.params.measures),
-               sm.params.conventions, sm.output[0])
+               sm.params.conventions, sm.output[0], registry=sm.params.registry)

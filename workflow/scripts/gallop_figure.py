@@ -11,7 +11,7 @@ sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):
     gallop, conv = sm.params.gallop, get_conventions(sm.params.conventions)
     close = gallop.get("close_holes", False)
-    bases = {m: (getattr(sm.input, f"basis_{i}"), conv.projection_for(m))
+    bases = {m: (getattr(sm.input, f"basis_{i}"), conv.projection_for(sm.params.registry[m]))
              for i, m in enumerate(gallop["methods"])}
     shown = {p.replace("horse_gallop_", "pose "): load_mesh(p, close_holes=close)
              for p in gallop["show"]}

@@ -6,5 +6,5 @@ sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):
     method, conventions = sm.wildcards.method, sm.params.conventions
     score_job(sm.input.mesh, sm.input.basis, method, sm.wildcards.mesh, sm.params.ks,
-              projections_for(method, conventions, sm.params.projections),
+              projections_for(sm.params.method, conventions, sm.params.projections),
               measures_for(conventions, sm.params.measures), conventions, sm.output[0])

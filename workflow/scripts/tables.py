@@ -19,6 +19,9 @@ with job_log(sm.log[0]):
         poses = sm.input.poses[0] if len(sm.input.poses) else None
         tables.paper_comparison_table(sm.input.mse, poses, list(sm.input.alpha),
                                       sm.params.paper, sm.params.conventions,
-                                      sm.params.projections, out)
+                                      sm.params.projections, out, beside=sm.params.beside,
+                                      registry=sm.params.registry)
+    elif sm.rule == "sensitivity_table":
+        tables.sensitivity_table(list(sm.input), sm.params.plan, out)
     else:
         raise ValueError(f"no table for rule {sm.rule}")
