@@ -41,7 +41,7 @@ figures:
     mesh: barbell
     title: "Barbell: GL, LBO, α curve, optimal interpolated"
     panels: [graph-laplacian, lbo, "curve:interpolated", interpolated]
-# A small sweep (`snakemake --cores 2 --configfile config/demo.yaml sensitivity`); with no
+# A small sweep (`snakemake sensitivity --cores 2 --configfile config/demo.yaml`); with no
 # paper numbers, its figure shows values relative to the first (reference) setting.
 sensitivity:
   methods:

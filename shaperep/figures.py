@@ -289,8 +289,9 @@ def gallop_figure(poses: pd.DataFrame, reference: str, pose_meshes: Mapping[str,
 
 def sensitivity_figure(table: pd.DataFrame, png: str | Path, pdf: str | Path,
                        caption_out: str | Path) -> str:
-    """One panel per choice: ratio value / paper of every setting, one marker per quantity
-    (colour: shape), the paper's setting filled, others open; 1 = the paper's number."""
+    """One panel per choice: ratio value / paper of every quantity (x, colour: shape) under
+    every setting (marker; the paper's setting filled, others open); 1 = the paper's number.
+    Quantities without a paper number are drawn relative to the paper's setting."""
     plt.rcParams.update(STYLE)
     table = table.copy()
     # quantities without a paper number (e.g. the demo): relative to the paper's setting
@@ -305,44 +306,51 @@ def sensitivity_figure(table: pd.DataFrame, png: str | Path, pdf: str | Path,
     colours = dict(zip(shapes, plt.get_cmap("tab10").colors, strict=False))
     n_cols = min(4, len(choices))
     n_rows = -(-len(choices) // n_cols)
-    fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.4 * n_cols, 2.9 * n_rows),
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.6 * n_cols, 3.4 * n_rows),
                              squeeze=False)
     parts = []
+    markers = ["o", "s", "^", "D", "v", "P"]
+    short = {"graph-laplacian": "GL", "lbo": "LBO", "scale-invariant": "SI",
+             "interpolated": "int"}
     for ax, choice in zip(axes.flat, choices, strict=False):
         rows = table[table["choice"] == choice]
         settings = list(dict.fromkeys(rows["setting"]))
         quantities = list(dict.fromkeys(zip(rows["shape"], rows["quantity"], strict=True)))
-        width = 0.8 / max(len(quantities), 1)
-        for j, (shape, quantity) in enumerate(quantities):
+        for x, (shape, quantity) in enumerate(quantities):
             q = rows[(rows["shape"] == shape) & (rows["quantity"] == quantity)]
-            x = [settings.index(s) - 0.4 + (j + 0.5) * width for s in q["setting"]]
-            ax.plot(x, q["ratio"], "-", lw=0.6, color=colours[shape], alpha=0.6)
-            for xi, (_, r) in zip(x, q.iterrows(), strict=True):
-                ax.plot([xi], [r["ratio"]], "o", ms=4, color=colours[shape],
-                        mfc=colours[shape] if r["paper_setting"] else "white")
-            if j < 12:
-                ax.annotate(quantity.replace("graph-laplacian", "GL").replace(
-                                "scale-invariant", "SI").replace("interpolated", "int"),
-                            (x[-1], q["ratio"].iloc[-1]), fontsize=5, xytext=(2, 0),
-                            textcoords="offset points", va="center")
+            ax.plot([x, x], [q["ratio"].min(), q["ratio"].max()], "-", lw=1.5,
+                    color=colours[shape], alpha=0.4)
+            for _, r in q.iterrows():
+                i = settings.index(r["setting"])
+                ax.plot([x], [r["ratio"]], markers[i % len(markers)], ms=5,
+                        color=colours[shape], mfc=colours[shape] if i == 0 else "white")
+        labels = []
+        for shape, quantity in quantities:
+            name = quantity
+            for long, abbreviation in short.items():
+                name = name.replace(long, abbreviation)
+            labels.append(f"{shape} {name}")
+        ax.set_xticks(range(len(quantities)), labels, rotation=60, ha="right", fontsize=6)
+        ax.set_xlim(-0.6, len(quantities) - 0.4)
         ax.axhline(1.0, color="k", lw=0.8, ls=":")
-        ax.set_xticks(range(len(settings)), settings, fontsize=7)
         ax.set_title(choice)
         ax.set_ylabel("ours / paper" if rows["paper"].notna().all()
                       else "ours / paper (or / paper's setting)")
         ax.grid(alpha=0.3, axis="y")
         if rows["ratio"].max() / max(rows["ratio"].min(), 1e-300) > 20:
             ax.set_yscale("log")
+        ax.legend(handles=[plt.Line2D([], [], marker=markers[i % len(markers)], ls="",
+                                      color="k", mfc="k" if i == 0 else "white",
+                                      label=f"{setting}{' (paper)' if i == 0 else ''}")
+                           for i, setting in enumerate(settings)], fontsize=6)
         spread = rows.groupby(["shape", "quantity"], sort=False)["ratio"]
         worst = (spread.max() / spread.min()).max()
-        parts.append(f"{choice}: ratio moves up to ×{worst:.3g}")
+        parts.append(f"{choice} ({' / '.join(settings)}): a quantity moves by up to "
+                     f"×{worst:.3g}")
     for ax in list(axes.flat)[len(choices):]:
         ax.set_axis_off()
     handles = [plt.Line2D([], [], marker="o", ls="", color=c, label=s)
                for s, c in colours.items()]
-    handles += [plt.Line2D([], [], marker="o", ls="", color="k", label="paper's setting"),
-                plt.Line2D([], [], marker="o", ls="", color="k", mfc="white",
-                           label="other setting")]
     fig.legend(handles=handles, loc="upper right", fontsize=7, ncol=len(handles))
     fig.suptitle("Sensitivity: one choice at a time from the paper's setting", x=0.3)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
