@@ -12,8 +12,9 @@ which guarantees no pair is lost or doubled.
 * symmetric form: with M = diag(d), C = D^{-1/2} S D^{-1/2} has the same eigenvalues and
   ψ = D^{1/2} φ; each band runs ARPACK in standard mode on T = D^{1/2} (S − σM)^{-1} D^{1/2};
 * first band (σ < λ₁, S − σM positive definite): CHOLMOD through ``cholespy``; interior bands
-  (indefinite): SuperLU in symmetric mode with a minimum-degree ordering on Aᵀ+A (≈40 % less
-  fill than the default COLAMD); factorisations cost ~0.02 s each on the horse.
+  (indefinite): SuperLU in symmetric mode with the COLAMD ordering. (A minimum-degree ordering
+  on Aᵀ+A has ≈ 40 % less fill on the horse but SuperLU's MMD takes 105 s to factor a
+  40962-vertex mesh where COLAMD takes 0.6 s, so it is not used.)
 
 Everything is deterministic (seeded start vector).
 """
@@ -50,7 +51,7 @@ class ShiftInvert:
             self.backend = "cholmod"
         except (ImportError, ValueError, RuntimeError):
             try:
-                self._lu = spla.splu(sp.csc_matrix(a), permc_spec="MMD_AT_PLUS_A")
+                self._lu = spla.splu(sp.csc_matrix(a), permc_spec="COLAMD")
             except RuntimeError as exc:
                 raise NumericalError(f"factorisation of S − σM failed ({exc})") from None
             self.backend = "superlu"
@@ -65,15 +66,15 @@ class ShiftInvert:
 
 
 class IndefiniteShift:
-    """(S − σM)^{-1} for σ inside the spectrum: SuperLU, symmetric mode, minimum degree on AᵀA."""
+    """(S − σM)^{-1} for σ inside the spectrum: SuperLU, symmetric mode, COLAMD ordering."""
 
     def __init__(self, stiffness, mass_diag, sigma):
         a = sp.csc_matrix(sp.csr_matrix(stiffness) - sp.diags(sigma * mass_diag))
         try:
-            self._lu = spla.splu(a, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+            self._lu = spla.splu(a, permc_spec="COLAMD", diag_pivot_thresh=0.0,
                                  options={"SymmetricMode": True})
         except RuntimeError:
-            self._lu = spla.splu(a, permc_spec="MMD_AT_PLUS_A")
+            self._lu = spla.splu(a, permc_spec="COLAMD")
         self.backend = "superlu"
 
     def solve(self, rhs):
