@@ -11,15 +11,17 @@ divide-and-conquer eigh) instead of a sparse solve. Exact bases are solved for k
 
 The search
 
-1. solves exactly at α ∈ {0, ½, 1} (stage ``"grid"``, exact error);
-2. evaluates the approximate error on a 21-point grid, each point in the span of its nearest
-   exact basis (stage ``"approx"``), and refines it with Brent's method in the bracket;
-3. solves exactly at the approximate minimiser (stage ``"refine"``), evaluates the approximate
-   error in the span of that basis alone on α ± 0.02 (step 0.0025) and moves to its minimiser;
-   it stops when that moves less than xtol/2 (at most ``MAX_REFINE`` times).
+1. solves exactly at α ∈ {0, ¼, ½, ¾, 1} (stage ``"grid"``): an exact bracket of the minimum;
+2. evaluates the approximate error on a 21-point grid over [0, 1] and an 11-point grid inside
+   the bracket, each α in the span of the two exact bases around it (stage ``"approx"``), and
+   refines the approximate minimum with Brent's method;
+3. solves exactly at that minimiser (stage ``"refine"``), re-approximates α ± 0.02 with the new
+   exact basis and its neighbour, and moves to the new minimiser; it stops when that moves
+   less than xtol/2 (at most ``MAX_REFINE`` times).
 
-α* is the best *exactly evaluated* point, so its reported error is exact. Full solves:
-3 + 1…``MAX_REFINE`` ≤ 6. Approximate samples are only for the curve and the bracket.
+α* is the best *exactly evaluated* point, so its reported error is exact and never worse than
+the exact coarse grid. Full solves: 5 + 1…``MAX_REFINE`` ≤ 8. Approximate samples are only for
+the curve and for placing the exact refinements.
 
 Note: near its minimum the exact MSE(α) is not smooth on the 0.01 scale (eigenvalues cross at
 the truncation index k, so the k-th basis function jumps), and α* is only as well defined as
@@ -49,12 +51,13 @@ from shaperep.mesh import Mesh
 from shaperep.operators import voronoi_areas
 from shaperep.projection import MEASURES, PROJECTIONS, check_choice
 
-ANCHORS = (0.0, 0.5, 1.0)
+ANCHORS = (0.0, 0.25, 0.5, 0.75, 1.0)
 APPROX_GRID = 21
+BRACKET_GRID = 11
 LOCAL = 0.02
-LOCAL_STEP = 0.0025
+LOCAL_STEP = 0.005
 MAX_REFINE = 3
-RR_ANCHORS = 1
+RR_ANCHORS = 2
 
 
 def extended_k(k: int, n: int) -> int:
@@ -245,20 +248,41 @@ def search_alpha_subspace(
         candidates = [(float(found.fun), float(found.x)), (values[best], float(grid[best]))]
         return min(candidates)[1]
 
+    def bracketing(alpha: float) -> tuple[float, ...]:
+        """The exact α's just below and above ``alpha`` (their bases span the RR subspace)."""
+        below = [a for a in exact if a <= alpha]
+        above = [a for a in exact if a >= alpha]
+        pair = {max(below) if below else min(above), min(above) if above else max(below)}
+        return tuple(sorted(pair))
+
     with threadpool_limits(limits=blas_threads()):
+        # 1. exact coarse grid: brackets the minimum with exact values
         for a in ANCHORS:
             solve_exact(a, "grid")
-        # global approximate curve: each point in the span of its two nearest exact bases
-        alpha = approx_minimum(np.linspace(0.0, 1.0, APPROX_GRID))
+        best = min(ANCHORS, key=lambda a: exact[a][1])
+        i = ANCHORS.index(best)
+        low, high = ANCHORS[max(i - 1, 0)], ANCHORS[min(i + 1, len(ANCHORS) - 1)]
+        # 2. the whole curve, approximately: each α in the span of the two exact bases around
+        #    it (for the figure), finer inside the bracket, then Brent on the approximation
+        for a in np.linspace(0.0, 1.0, APPROX_GRID):
+            evaluate_approx(a, bracketing(a))
+        grid = np.linspace(low, high, BRACKET_GRID)
+        values = [evaluate_approx(a, bracketing(a)) for a in grid]
+        j = int(np.argmin(values))
+        found = minimize_scalar(lambda a: evaluate_approx(a, bracketing(a)),
+                                bounds=(grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]),
+                                method="bounded", options={"xatol": xtol / 2})
+        alpha = min([(float(found.fun), float(found.x)), (values[j], float(grid[j]))])[1]
+        # 3. exact solves at the approximate minimiser, re-approximated around each new exact
+        #    basis with its nearest neighbour, until the minimiser stops moving
         for _ in range(MAX_REFINE):
             solve_exact(alpha, "refine")
             centre = round(float(alpha), 12)
-            # local curve in the span of the new exact basis alone (p = k + margin)
-            grid = centre + np.arange(-LOCAL, LOCAL + 1e-12, LOCAL_STEP)
-            grid = grid[(grid >= 0.0) & (grid <= 1.0)]
-            values = [evaluate_approx(a, (centre,)) for a in grid]
-            new = float(grid[int(np.argmin(values))])
-            if abs(new - alpha) <= xtol / 2 or round(new, 12) in exact:
+            local = centre + np.arange(-LOCAL, LOCAL + 1e-12, LOCAL_STEP)
+            local = local[(local >= 0.0) & (local <= 1.0)]
+            values = [evaluate_approx(a, bracketing(a)) for a in local]
+            new = round(float(local[int(np.argmin(values))]), 12)
+            if abs(new - centre) <= xtol / 2 or new in exact:
                 break
             alpha = new
     winner = min(exact.items(), key=lambda item: item[1][1])
