@@ -6,6 +6,7 @@ Usage (documented in docs/reproduction.md)::
     python -m shaperep.regression update tests/golden/fast.csv       # regenerate after a change
     python -m shaperep.regression check-paper results/tables/paper_comparison.csv
                                         # a workflow run against tests/golden/paper_comparison.csv
+    python -m shaperep.regression update-paper results/tables/paper_comparison.csv
 
 A case is (mesh spec, method, parameters, k); each row of the table is one (case, projection,
 measure) with the score and the k-th eigenvalue. ``mirror`` cases (real meshes) are skipped
@@ -129,7 +130,7 @@ def format_diff(diff: pd.DataFrame, key_columns: list[str] | None = None,
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m shaperep.regression",
                                      description="check or regenerate a golden score table")
-    parser.add_argument("action", choices=["check", "update", "check-paper"])
+    parser.add_argument("action", choices=["check", "update", "check-paper", "update-paper"])
     parser.add_argument("table", type=Path, help="golden table (check-paper: a fresh "
                         "results/tables/paper_comparison.csv)")
     parser.add_argument("--rtol", type=float, default=DEFAULT_RTOL)
@@ -138,6 +139,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.action == "check-paper":
         return check_paper(args.table, args.golden, args.rtol)
+    if args.action == "update-paper":
+        return update_paper(args.table, args.golden)
     actual = compute_table()
     if args.action == "update":
         args.table.parent.mkdir(parents=True, exist_ok=True)
@@ -164,6 +167,14 @@ def check_paper(table: Path, golden: Path = PAPER_GOLDEN, rtol: float = DEFAULT_
     print(f"{len(diff)} rows moved beyond rtol {rtol:g} (or missing on one side):\n"
           f"{format_diff(diff, PAPER_KEY_COLUMNS, PAPER_VALUE_COLUMNS)}")
     return 1
+
+
+def update_paper(table: Path, golden: Path = PAPER_GOLDEN) -> int:
+    """Regenerate the golden paper comparison from a workflow's paper_comparison.csv."""
+    fresh = pd.read_csv(table)[PAPER_KEY_COLUMNS + PAPER_VALUE_COLUMNS]
+    fresh.to_csv(golden, index=False, float_format="%.10g")
+    print(f"wrote {len(fresh)} rows to {golden}")
+    return 0
 
 
 if __name__ == "__main__":
