@@ -33,6 +33,7 @@ from shaperep.alpha_fast import search_alpha_subspace, worth_subspace
 from shaperep.alpha_search import AlphaSample, search_alpha
 from shaperep.conventions import get_conventions
 from shaperep.eigen import Eigenbasis
+from shaperep.errors import ShapeRepError
 from shaperep.io import atomic_path, write_text
 from shaperep.mesh import Mesh, load_mesh
 from shaperep.pipeline import build_basis, resolve_params
@@ -62,6 +63,13 @@ def job_log(path: str | Path | None) -> Iterator[logging.Logger]:
         sys.stdout = sys.stderr = fh
         try:
             yield log
+        except ShapeRepError as exc:
+            # a user-facing error (bad mesh, bad parameter, solver failure): one line in the log
+            # and on the job's stderr, no traceback; Snakemake reports the failed rule
+            message = f"shaperep: error: {' '.join(str(exc).split())}"
+            log.error(message)
+            print(message, file=old[1], flush=True)
+            raise SystemExit(1) from None
         except Exception:
             log.exception("job failed")
             raise

@@ -175,3 +175,25 @@ def test_slurm_profile_dry_run(tmp_path):
                   "workflow/profiles/slurm"], workflow_copy(tmp_path))
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
     assert "runtime=720" in result.stdout + result.stderr  # the profile's α-search override
+
+
+def test_bad_mesh_fails_its_job_with_one_line_and_no_traceback(tmp_path):
+    """A garbage mesh file: the mesh job fails with the loader's one-line error naming the
+    file, Snakemake names the failed rule, and no Python traceback is printed or logged."""
+    workdir = workflow_copy(tmp_path)
+    (workdir / "broken.obj").write_text("v 0 0 0\nv 1 0 0\nf 1 2 7\n")
+    config = load("demo.yaml")
+    config["meshes"] = {"broken": {"source": "broken.obj", "k": 10, "close_holes": False}}
+    config["figures"] = {}
+    config["methods"] = {"lbo": {}}
+    (workdir / "bad_mesh.yaml").write_text(yaml.safe_dump(config))
+    result = run(["results/meshes/broken.npz", "--cores", "1", "--configfile",
+                  "bad_mesh.yaml"], workdir)
+    output = result.stdout + result.stderr
+    assert result.returncode != 0
+    assert "Error in rule mesh" in output
+    errors = [line for line in output.splitlines() if line.startswith("shaperep: error:")]
+    assert len(errors) == 1 and "broken.obj" in errors[0], output
+    assert "Traceback" not in output
+    log = (workdir / "results" / "logs").rglob("*.log")
+    assert all("Traceback" not in p.read_text() for p in log)
