@@ -286,4 +286,4 @@ def search_alpha_subspace(
                 break
             alpha = new
     winner = min(exact.items(), key=lambda item: item[1][1])
-    return AlphaSearchResult(winner[0], winner[1][1], tuple(samples))
+    return AlphaSearchResult(winner[0], winner[1][1], tuple(samples), "subspace")

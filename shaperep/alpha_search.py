@@ -26,11 +26,12 @@ class AlphaSample:
 
 @dataclass(frozen=True)
 class AlphaSearchResult:
-    """α*, its error, and every (α, error) pair evaluated, in evaluation order."""
+    """α*, its error, every (α, error) pair evaluated (in order), and the search used."""
 
     alpha: float
     mse: float
     samples: tuple[AlphaSample, ...]
+    engine: str = "exact"
 
     @property
     def n_evaluations(self) -> int:

@@ -29,14 +29,13 @@ import pandas as pd
 
 import methods
 import shaperep
-from shaperep.alpha_fast import search_alpha_subspace, worth_subspace
-from shaperep.alpha_search import AlphaSample, search_alpha
+from shaperep.alpha_search import AlphaSample
 from shaperep.conventions import get_conventions
 from shaperep.eigen import Eigenbasis
 from shaperep.errors import ShapeRepError
 from shaperep.io import atomic_path, write_text
 from shaperep.mesh import Mesh, load_mesh
-from shaperep.pipeline import build_basis, resolve_params
+from shaperep.pipeline import build_basis, find_alpha, resolve_params
 from shaperep.projection import Projector
 
 log = logging.getLogger("shaperep.experiments")
@@ -141,12 +140,8 @@ def alpha_search_job(mesh_path: str | Path, method: str, k: int, params: Mapping
                      solver: str | None = None, label: str | None = None) -> float:
     """Search α ∈ [0, 1] minimising the error at k; write samples, α* and the basis at α*.
 
-    The search is the one of :func:`shaperep.pipeline.run_mse` with ``alpha="auto"``: for
-    problems where it pays (:func:`shaperep.alpha_fast.worth_subspace`) the subspace search
-    (≤ 6 exact solves; the curve between them from Rayleigh–Ritz samples, stage ``approx``),
-    else every sample an exact solve (:func:`shaperep.alpha_search.search_alpha`, ``grid``
-    points of the config then Brent). Either way α* is the best *exactly* evaluated α and the
-    basis at α* is an exact solve of size k.
+    The search is :func:`shaperep.pipeline.find_alpha`, as for ``shaperep mse --alpha auto``;
+    α* is the best *exactly* evaluated α and the basis saved at α* is an exact solve of size k.
 
     ``settings``: ``grid`` (exact search only), ``xtol``, ``measure`` and ``projection``
     (``null`` means the convention's own for this method). ``label``: the method key written
@@ -159,36 +154,17 @@ def alpha_search_job(mesh_path: str | Path, method: str, k: int, params: Mapping
     measure = settings.get("measure") or conv.measure
     projection = settings.get("projection") or conv.projection_for(method)
     xtol = float(settings.get("xtol", 5e-3))
-    kept: dict[float, Eigenbasis] = {}
     start = time.perf_counter()
 
     def progress(sample: AlphaSample) -> None:
         log.info("%-6s α = %.4f  %s = %.6g  (%.1f s)", sample.stage, sample.alpha, measure,
                  sample.mse, time.perf_counter() - start)
 
-    if worth_subspace(mesh.n_vertices, k):
-        engine = "subspace"
-        found = search_alpha_subspace(mesh, method, k, params, projection=projection,
-                                      measure=measure, solver=solver, xtol=xtol,
-                                      progress=progress)
-    else:
-        engine = "exact"
-        best: list[float] = []
-
-        def evaluate(alpha: float) -> float:
-            basis = build_basis(mesh, method, k, {**params, "alpha": alpha}, solver)
-            value = Projector(mesh, basis, projection).error(k, measure)
-            if not best or value < best[0]:
-                best[:] = [value]
-                kept.clear()
-                kept[alpha] = basis
-            return value
-
-        found = search_alpha(evaluate, grid=int(settings.get("grid", 6)), xtol=xtol,
-                             progress=progress)
-    basis = kept.get(found.alpha)
-    if basis is None:  # the subspace search solves k + margin pairs: solve α* at k
-        basis = build_basis(mesh, method, k, {**params, "alpha": found.alpha}, solver)
+    found = find_alpha(mesh, method, k, params, projection=projection, measure=measure,
+                       solver=solver, grid=int(settings.get("grid", 6)), xtol=xtol,
+                       progress=progress)
+    engine = found.engine
+    basis = build_basis(mesh, method, k, {**params, "alpha": found.alpha}, solver)
     seconds = time.perf_counter() - start
     n_exact = sum(s.stage != "approx" for s in found.samples)
     info = dict(basis.info, alpha_search_seconds=seconds)

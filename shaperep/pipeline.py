@@ -11,7 +11,13 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import methods
-from shaperep.alpha_search import AlphaSample, search_alpha
+from shaperep.alpha_search import (
+    DEFAULT_GRID,
+    DEFAULT_XTOL,
+    AlphaSample,
+    AlphaSearchResult,
+    search_alpha,
+)
 from shaperep.conventions import get_conventions
 from shaperep.eigen import Eigenbasis, solve_eigenbasis
 from shaperep.errors import MethodError
@@ -48,6 +54,41 @@ def scores(mesh: Mesh, basis: Eigenbasis, ks: Iterable[int], projection: str,
     check_choice("measure", measure, MEASURES)
     projector = Projector(mesh, basis, projection)
     return {int(k): projector.error(int(k), measure) for k in ks}
+
+
+def find_alpha(
+    mesh: Mesh,
+    method_name: str,
+    k: int,
+    params: Mapping[str, Any] | None = None,
+    *,
+    projection: str = "metric",
+    measure: str = "area",
+    solver: str | None = None,
+    grid: int = DEFAULT_GRID,
+    xtol: float = DEFAULT_XTOL,
+    progress: Callable[[AlphaSample], None] | None = None,
+) -> AlphaSearchResult:
+    """The α search used by the CLI and the workflow: α* minimising the error at k.
+
+    Where it pays (:func:`shaperep.alpha_fast.worth_subspace`) the subspace search (≤ 8 exact
+    solves, the curve between them from Rayleigh–Ritz samples, stage ``approx``); on small
+    problems every sample is an exact solve (``grid`` points, then Brent). Either way α* is
+    the best exactly evaluated α.
+    """
+    from shaperep.alpha_fast import search_alpha_subspace, worth_subspace
+
+    params = dict(params or {})
+    if worth_subspace(mesh.n_vertices, k):
+        return search_alpha_subspace(mesh, method_name, k, params, projection=projection,
+                                     measure=measure, solver=solver, xtol=xtol,
+                                     progress=progress)
+
+    def evaluate(a: float) -> float:
+        basis = build_basis(mesh, method_name, k, {**params, "alpha": a}, solver)
+        return scores(mesh, basis, [k], projection, measure)[k]
+
+    return search_alpha(evaluate, grid=grid, xtol=xtol, progress=progress)
 
 
 @dataclass
@@ -93,17 +134,8 @@ def run_mse(
     start = time.perf_counter()
     samples: list[dict[str, Any]] = []
     if alpha == "auto":
-        from shaperep.alpha_fast import search_alpha_subspace, worth_subspace
-
-        if worth_subspace(mesh.n_vertices, k):  # few full solves, approximate curve samples
-            found = search_alpha_subspace(mesh, method_name, k, params, projection=projection,
-                                          measure=measure, solver=solver, progress=progress)
-        else:  # small problems: every sample an exact (dense) solve
-            def evaluate(a: float) -> float:
-                basis = build_basis(mesh, method_name, k, {**params, "alpha": a}, solver)
-                return scores(mesh, basis, [k], projection, measure)[k]
-
-            found = search_alpha(evaluate, progress=progress)
+        found = find_alpha(mesh, method_name, k, params, projection=projection,
+                           measure=measure, solver=solver, progress=progress)
         samples = [asdict(s) for s in found.samples]
         params["alpha"] = found.alpha
     elif alpha is not None:
