@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import warnings
 from collections.abc import Sequence
@@ -204,6 +205,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ShapeRepError as exc:
         print(f"shaperep: error: {_with_context(args, str(exc))}", file=sys.stderr)
         return EXIT_USER_ERROR
+    except BrokenPipeError:  # output piped into `head` & co.: stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except (OSError, MemoryError) as exc:
         text = f"{type(exc).__name__}: {exc}"
         print(f"shaperep: error: {_with_context(args, text)}", file=sys.stderr)
