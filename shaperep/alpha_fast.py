@@ -46,7 +46,7 @@ from scipy.optimize import minimize_scalar
 
 import methods
 from shaperep.alpha_search import AlphaSample, AlphaSearchResult
-from shaperep.eigen import Eigenbasis, blas_threads
+from shaperep.eigen import Eigenbasis, blas_threads, diagonal_of
 from shaperep.mesh import Mesh
 from shaperep.operators import voronoi_areas
 from shaperep.projection import MEASURES, PROJECTIONS, check_choice
@@ -71,11 +71,6 @@ def worth_subspace(n_vertices: int, k: int) -> bool:
     from shaperep.eigen import DENSE_LIMIT
 
     return n_vertices > DENSE_LIMIT and n_vertices > 4 * k
-
-
-def _diagonal(matrix: sp.spmatrix) -> np.ndarray | None:
-    coo = sp.coo_matrix(matrix)
-    return coo.diagonal() if np.all(coo.row == coo.col) else None
 
 
 class ReducedModel:
@@ -201,10 +196,10 @@ def search_alpha_subspace(
     s0, m0 = build(0.0)
     s1, m1 = build(1.0)
     fixed_stiffness = (s0 - s1).count_nonzero() == 0
-    d0, d1 = _diagonal(m0), _diagonal(m1)
+    d0, d1 = diagonal_of(m0), diagonal_of(m1)
     log_affine = False
     if d0 is not None and d1 is not None and np.all(d0 > 0) and np.all(d1 > 0):
-        d_half = _diagonal(build(0.5)[1])
+        d_half = diagonal_of(build(0.5)[1])
         log_affine = d_half is not None and np.allclose(d_half, np.sqrt(d0 * d1), rtol=1e-10,
                                                         atol=0)
     cache: dict[tuple[float, ...], ReducedModel] = {}
@@ -223,7 +218,7 @@ def search_alpha_subspace(
         if log_affine:
             return d0 * (d1 / d0) ** alpha, None
         stiffness, mass = build(alpha)
-        diag = _diagonal(mass)
+        diag = diagonal_of(mass)
         return (mass if diag is None else diag), (None if fixed_stiffness else stiffness)
 
     def nearest(alpha: float, count: int = RR_ANCHORS) -> tuple[float, ...]:

@@ -112,9 +112,14 @@ class Eigenbasis:
                        solver, seconds, meta)
 
 
-def _is_diagonal(matrix: sp.spmatrix) -> bool:
+def diagonal_of(matrix: sp.spmatrix) -> np.ndarray | None:
+    """The diagonal (n,) of a sparse matrix that has no off-diagonal entries, else None."""
     coo = sp.coo_matrix(matrix)
-    return bool(np.all(coo.row == coo.col))
+    return coo.diagonal() if np.all(coo.row == coo.col) else None
+
+
+def _is_diagonal(matrix: sp.spmatrix) -> bool:
+    return diagonal_of(matrix) is not None
 
 
 def relative_residuals(stiffness, mass, eigenvalues, eigenvectors) -> np.ndarray:

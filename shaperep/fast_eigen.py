@@ -25,10 +25,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from shaperep.eigen import ARPACK_TOL, start_vector
 from shaperep.errors import NumericalError
 
-SEED = 20120101
-ARPACK_TOL = 1e-12
 BAND = 36
 
 
@@ -98,7 +97,7 @@ def sliced_eigsh(stiffness, mass_diag, k, sigma0, *, band=BAND, overlap=None, to
     n = stiffness.shape[0]
     d = np.asarray(mass_diag, dtype=np.float64)
     sq = np.sqrt(d)
-    v0 = np.random.default_rng(SEED).standard_normal(n)
+    v0 = start_vector(n)
     kb = min(band, k)
     ov = overlap if overlap is not None else max(4, kb // 5)
     mu, y = _band(ShiftInvert(stiffness, d, sigma0), sq, n, kb, tol, v0)
