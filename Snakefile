@@ -1,6 +1,7 @@
 # The paper (Aflalo & Kimmel 2012) as a DAG: meshes → bases → α searches/scores → tables,
 # figures, report. `snakemake --cores 2` runs config/config.yaml (needs the real meshes);
-# `snakemake --cores 2 --configfile config/demo.yaml` runs the offline demo.
+# `snakemake --cores 2 --configfile config/demo.yaml` runs the offline demo. Every request
+# is resolved and checked once, when the plan is built (workflow/rules/common.smk).
 from snakemake.utils import min_version, validate
 
 min_version("9.0")

@@ -1,5 +1,6 @@
 # Conda users: `conda env create -f environment.yml && conda activate shaperep && pip install -e . --no-deps`
-# Keep in step with pyproject.toml [project.dependencies] (tests/test_packaging.py checks it).
+# Keep in step with pyproject.toml [project.dependencies] (tests/test_packaging.py checks it);
+# for the tests also: pip install -e '.[test]'.
 name: shaperep
 channels:
   - conda-forge
@@ -12,7 +13,6 @@ dependencies:
   - matplotlib>=3.8
   - snakemake>=9
   - pooch>=1.8
-  - pytest>=8
   - threadpoolctl>=3.2
   - jsonschema>=4
   - pyyaml>=6

@@ -2,7 +2,7 @@
 
 Run from the repository root (see docs/performance.md):
 
-    SHAPEREP_MESH_DIR=/work/shared/meshes /work/venv/bin/python benchmarks/bench_eigen.py \
+    SHAPEREP_MESH_DIR=../shared/meshes .venv/bin/python benchmarks/bench_eigen.py \
         --repeats 3 --out benchmarks/results
 
 Every case times baseline and ours interleaved in the same process (best of ``--repeats``),
@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import csv
 import multiprocessing as mp
-import os
 import resource
 import sys
 import time
@@ -29,18 +28,16 @@ CASES = [("horse_ref", 300), ("centaur0", 500), ("procedural:bumpy-sphere:6", 30
 
 
 def _problem(mesh_name):
-    import methods
-    from shaperep.mesh import load_mesh
+    from shaperep import registry
+    from shaperep.geometry.sources import load_mesh
 
-    method = methods.get("interpolated")
-    mesh = load_mesh(mesh_name)
-    return method.build(mesh, **method.resolve({"alpha": 0.5}))
+    return registry.get("interpolated").build(load_mesh(mesh_name), alpha=0.5)
 
 
 def _solve(args):
     """Child process: one solve; returns (seconds, eigenvalues, residual, peak RSS bytes)."""
     mesh_name, k, solver = args
-    from shaperep.eigen import solve_eigenbasis
+    from shaperep.spectral.eigen import solve_eigenbasis
 
     stiffness, mass = _problem(mesh_name)
     start = time.perf_counter()
@@ -91,7 +88,7 @@ def bench_eigen(cases, repeats, ctx):
 
 
 def _n_vertices(mesh_name):
-    from shaperep.mesh import load_mesh
+    from shaperep.geometry.sources import load_mesh
 
     return load_mesh(mesh_name).n_vertices
 
@@ -102,21 +99,19 @@ def _alpha_child(args):
     0.0025 grid within ±0.01 of the best of those (the fast engine has the baseline's
     eigenvalues to 1e-8)."""
     mesh_name, k, grid = args
-    from shaperep.alpha_fast import search_alpha_subspace
-    from shaperep.mesh import load_mesh
-    from shaperep.pipeline import build_basis, scores
+    import shaperep
 
-    mesh = load_mesh(mesh_name, close_holes=True)
+    mesh = shaperep.load_mesh(mesh_name, close_holes=True)
     reference = {}
 
     def exact(a, solver):
-        basis = build_basis(mesh, "interpolated", k, {"alpha": float(a)}, solver)
-        value = scores(mesh, basis, [k], "metric", "area")[k]
+        basis = shaperep.build_basis(mesh, "interpolated", k, alpha=float(a), solver=solver)
+        value = shaperep.score(mesh, basis, k)
         reference[round(float(a), 6)] = value
         return value
 
     start = time.perf_counter()
-    found = search_alpha_subspace(mesh, "interpolated", k)
+    found = shaperep.search_alpha(mesh, "interpolated", k)
     ours_s = time.perf_counter() - start
     n_full = sum(s.stage != "approx" for s in found.samples)
     start = time.perf_counter()
@@ -176,7 +171,6 @@ def main(argv=None):
     parser.add_argument("--grid", type=int, default=21)
     parser.add_argument("--out", default="benchmarks/results")
     args = parser.parse_args(argv)
-    os.environ.setdefault("SHAPEREP_BLAS_THREADS", "1")
     cases = CASES if args.cases is None else [
         (c.rsplit(":", 1)[0], int(c.rsplit(":", 1)[1])) for c in args.cases if c != "none"]
     out = Path(args.out)

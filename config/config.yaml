@@ -14,6 +14,7 @@ meshes:
   horse:
     source: horse_ref
     k: 300
+    mse_vs_k: [10, 25, 50, 100, 150, 200, 300]
     close_holes: true    # the paper's closed 8431 V / 16858 F horse
     view: {elev: 5, azim: -90, vertical_axis: y}     # side view, head right
   armadillo:
@@ -44,10 +45,7 @@ methods:
 beside_paper: {curvedness: interpolated}
 
 alpha_search:
-  grid: 6              # equispaced α in [0, 1] bracketing the minimum
-  xtol: 0.01           # Brent refinement tolerance in α
-  measure: null        # null: the convention's measure
-  projection: null     # null: the convention's projection for the method
+  xtol: 0.01           # tolerance in α (each method's own measure and projection)
 
 mse_vs_k: [10, 25, 50, 100, 150, 200, 300, 400, 500]
 

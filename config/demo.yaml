@@ -25,7 +25,7 @@ methods:
   equi-affine: {alpha: 0.3}
   # a variant: another key for a registry method with other params
   interpolated-quadric: {method: interpolated, params: {estimator: quadric}, alpha: 0.4}
-alpha_search: {grid: 5, xtol: 0.05, measure: null, projection: null}
+alpha_search: {xtol: 0.05}
 mse_vs_k: [10, 25, 50, 75, 100]
 paper: []
 figures:

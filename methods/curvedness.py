@@ -6,14 +6,14 @@ as length⁻², so α = 1 is scale invariant. Principal curvatures come from lib
 This is the extra metric of docs/reproduction.md (and the README's example of adding one).
 """
 
-from shaperep.curvature import principal_curvatures, regularised_abs
-from shaperep.method import ALPHA, EPS, RADIUS, Method
-from shaperep.operators import conformal_mass, cotan_stiffness
+from shaperep import ALPHA, EPS, RADIUS, Method, equals, scale_invariant
+from shaperep.geometry.curvature import principal_curvatures, regularised_abs
+from shaperep.geometry.operators import conformal_mass, cotan_stiffness
 
 
 def operator(mesh, alpha, eps, radius):
     _, _, k1, k2 = principal_curvatures(mesh, radius)
-    weight = regularised_abs((k1**2 + k2**2) / 2, eps)
+    weight = regularised_abs((k1**2 + k2**2) / 2, eps, "curvedness")
     return cotan_stiffness(mesh), conformal_mass(mesh, vertex_weights=weight**alpha)
 
 
@@ -22,4 +22,8 @@ METHOD = Method(
     description="conformal metric (C² + ε)^α g, C² = (κ1² + κ2²)/2 from a quadric fit",
     operator=operator,
     parameters=(ALPHA, EPS, RADIUS),
+    label="curvedness (κ1²+κ2²)/2",
+    colour="tab:orange",
+    properties=(equals("lbo", alpha=0.0), scale_invariant(alpha=1.0)),
+    example={"alpha": 0.4},
 )

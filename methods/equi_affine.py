@@ -22,9 +22,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from shaperep.curvature import face_shape_operators
-from shaperep.method import ALPHA, EPS, RADIUS, Method
-from shaperep.operators import anisotropic_operator, face_frames
+from shaperep import ALPHA, EPS, RADIUS, Method, affine_invariant, equals
+from shaperep.geometry.curvature import face_shape_operators
+from shaperep.geometry.operators import anisotropic_operator, face_frames
 
 
 def operator(mesh, alpha, eps, radius):
@@ -43,4 +43,8 @@ METHOD = Method(
     description="equi-affine metric |K|^(-1/4)|II| (Raviv et al. 2011) interpolated as G^α",
     operator=operator,
     parameters=(replace(ALPHA, default=1.0), EPS, RADIUS),
+    label="equi-affine interpolated",
+    colour="tab:purple",
+    properties=(equals("lbo", alpha=0.0), affine_invariant(alpha=1.0)),
+    example={"alpha": 0.3},
 )

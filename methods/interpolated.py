@@ -9,9 +9,9 @@ uses one conformal factor per face (the mean of its corners' w, then ^α) instea
 vertex; ``mass=full`` uses the consistent P1 mass instead of the lumped Voronoi one.
 """
 
-from shaperep.curvature import GAUSSIAN_ESTIMATORS, gaussian_curvature, regularised_abs
-from shaperep.method import ALPHA, EPS, RADIUS, Method, Parameter
-from shaperep.operators import CONFORMAL_MASS_KINDS, conformal_mass, cotan_stiffness
+from shaperep import ALPHA, EPS, RADIUS, Method, Parameter, equals, intrinsic, scale_invariant
+from shaperep.geometry.curvature import GAUSSIAN_ESTIMATORS, gaussian_curvature, regularised_abs
+from shaperep.geometry.operators import CONFORMAL_MASS_KINDS, conformal_mass, cotan_stiffness
 
 ESTIMATOR = Parameter("estimator", "angle-defect",
                       "Gaussian curvature: angle-defect / Voronoi area, or quadric κ1κ2",
@@ -36,4 +36,9 @@ METHOD = Method(
     description="interpolated metric |K|^α g between regular (α=0) and scale invariant (α=1)",
     operator=operator,
     parameters=(ALPHA, EPS, ESTIMATOR, RADIUS, FACTOR, MASS),
+    label="optimal interpolated",
+    colour="tab:red",
+    properties=(equals("lbo", alpha=0.0), equals("scale-invariant", alpha=1.0),
+                scale_invariant(alpha=1.0), intrinsic(estimator="angle-defect")),
+    example={"alpha": 0.4},
 )

@@ -1,7 +1,7 @@
 """Regular Laplace–Beltrami operator: cotangent stiffness, lumped Voronoi mass (W φ = λ A φ)."""
 
-from shaperep.method import Method, Parameter
-from shaperep.operators import MASS_TYPES, cotan_stiffness, mass_matrix
+from shaperep import Method, Parameter, intrinsic
+from shaperep.geometry.operators import MASS_TYPES, cotan_stiffness, mass_matrix
 
 
 def operator(mesh, mass):
@@ -16,4 +16,7 @@ METHOD = Method(
         Parameter("mass", "voronoi", "mass matrix: lumped voronoi, lumped barycentric or full",
                   choices=MASS_TYPES),
     ),
+    label="LBO (regular)",
+    colour="tab:blue",
+    properties=(intrinsic(),),
 )

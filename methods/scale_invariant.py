@@ -3,8 +3,9 @@
 The mass becomes diag(a_i (|K_i| + ε·median|K|)); the cotangent stiffness is unchanged.
 """
 
-from methods import interpolated
-from shaperep.method import EPS, RADIUS, Method
+from shaperep.methods import interpolated
+
+from shaperep import EPS, RADIUS, Method, intrinsic, scale_invariant
 
 
 def operator(mesh, eps, estimator, radius):
@@ -16,4 +17,7 @@ METHOD = Method(
     description="scale-invariant metric |K| g (conformal: same stiffness, curvature mass)",
     operator=operator,
     parameters=(EPS, interpolated.ESTIMATOR, RADIUS),
+    label="scale invariant",
+    colour="tab:green",
+    properties=(scale_invariant(), intrinsic(estimator="angle-defect")),
 )

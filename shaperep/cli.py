@@ -1,7 +1,11 @@
-"""Command line: ``shaperep methods | meshes | info | mse | basis``.
+"""Command line: ``shaperep methods | meshes | info | mse | basis | regression``.
 
-User errors (bad mesh, unknown method, bad parameter, solver failure) print one line,
-``shaperep: error: …``, and exit with status 2; no traceback.
+``mse`` and ``basis`` turn their arguments into one
+:class:`~shaperep.harness.request.RunRequest` (validated once, conflicts named) and carry it
+out with :func:`shaperep.harness.run.execute`. User errors (bad mesh, unknown method, bad
+parameter, conflicting options, solver failure) print one line, ``shaperep: error: …``, and
+exit with status 2; no traceback. Heavy modules (pandas, matplotlib, Snakemake) are never
+imported here.
 """
 
 from __future__ import annotations
@@ -15,13 +19,11 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
-import methods
-from shaperep import data, procedural
-from shaperep.conventions import CONVENTIONS, DEFAULT_CONVENTIONS, get_conventions
 from shaperep.errors import NumericalError, ShapeRepError
-from shaperep.mesh import COMPONENT_POLICIES, NORMALISATIONS, load_mesh
-from shaperep.pipeline import build_basis, resolve_params, run_mse
-from shaperep.projection import MEASURES, PROJECTIONS
+from shaperep.geometry.mesh import NORMALISATIONS
+from shaperep.geometry.validation import COMPONENT_POLICIES
+from shaperep.harness.conventions import CONVENTIONS, DEFAULT_CONVENTIONS
+from shaperep.spectral.projection import MEASURES, PROJECTIONS
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL_ERROR = 3
@@ -38,17 +40,31 @@ def _alpha(text: str) -> float | str:
     if text == "auto":
         return text
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"expected a number in [0, 1] or 'auto', got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1] or 'auto', got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
 
 
 def _add_mesh_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("mesh", help="mesh file, registry name (see `shaperep meshes`) or "
                                 "procedural:NAME[:LEVEL]")
-    p.add_argument("--close-holes", action="store_true", default=None,
-                   help="fill boundary loops with fan triangles before anything else")
+    p.add_argument("--close-holes", action=argparse.BooleanOptionalAction, default=None,
+                   help="fill boundary loops with fan triangles first (default: the "
+                        "conventions': no under principled, yes under paper)")
     p.add_argument("--normalise", choices=NORMALISATIONS, default="none",
                    help="rescale the mesh first (default: none, the file's own units)")
     p.add_argument("--components", choices=COMPONENT_POLICIES, default="refuse",
@@ -57,13 +73,24 @@ def _add_mesh_options(p: argparse.ArgumentParser) -> None:
 
 def _add_method_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--method", required=True, help="method name (see `shaperep methods`)")
-    p.add_argument("--k", type=int, required=True, help="number of basis functions")
+    p.add_argument("--k", type=_positive_int, required=True, help="number of basis functions")
+    p.add_argument("--alpha", type=_alpha, default=None,
+                   help="α in [0, 1], or 'auto' to search for the α minimising the error")
     p.add_argument("--param", action="append", type=_parse_param, default=[],
                    metavar="NAME=VALUE", help="method parameter, repeatable (e.g. eps=0.01)")
     p.add_argument("--conventions", choices=list(CONVENTIONS), default=DEFAULT_CONVENTIONS,
                    help="bundle of defaults: principled (default) or paper (as printed)")
-    p.add_argument("--solver", default=None, help="eigen solver (default: the fastest "
-                                                  "available)")
+    p.add_argument("--projection", choices=PROJECTIONS, default=None,
+                   help="coefficients: metric (default), area-optimal or unit-columns (the "
+                        "α search minimises the error under it)")
+    p.add_argument("--measure", choices=list(MEASURES), default=None,
+                   help="error measure: area (default, ∫|S−Ŝ|² da), frobenius, ... (the α "
+                        "search minimises it)")
+    p.add_argument("--solver", default=None, help="eigen solver: sliced (default), arpack "
+                                                  "(the baseline) or dense")
+    p.add_argument("--threads", type=_positive_int, default=None,
+                   help="BLAS/solver threads (default: 1, the faster on 2 cores)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -80,54 +107,78 @@ def build_parser() -> argparse.ArgumentParser:
     _add_mesh_options(p)
     p.add_argument("--json", action="store_true", help="print JSON")
 
-    p = sub.add_parser("mse", help="reconstruction error of one method")
+    p = sub.add_parser("mse", help="reconstruction error of one method (one score row)")
     _add_mesh_options(p)
     _add_method_options(p)
-    p.add_argument("--alpha", type=_alpha, default=None,
-                   help="α in [0, 1], or 'auto' to search for the minimum")
-    p.add_argument("--projection", choices=PROJECTIONS, default=None,
-                   help="coefficients: metric (default), area-optimal or unit-columns")
-    p.add_argument("--measure", choices=list(MEASURES), default=None,
-                   help="error measure: area (default, ∫|S−Ŝ|² da), frobenius, ...")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--json", action="store_true", help="print the score row as one JSON object")
 
     p = sub.add_parser("basis", help="compute an eigenbasis and write it as .npz")
     _add_mesh_options(p)
     _add_method_options(p)
-    p.add_argument("--alpha", type=float, default=None, help="α in [0, 1]")
-    p.add_argument("--out", required=True, help="output .npz file")
+    p.add_argument("--out", required=True, help="output file (written exactly there, as .npz)")
+
+    p = sub.add_parser("regression", help="check or regenerate a golden score table")
+    p.add_argument("action", choices=["check", "update", "check-paper", "update-paper"],
+                   help="check/update: the fast golden table (recomputed here); "
+                        "check-paper/update-paper: a workflow's paper_comparison.csv")
+    p.add_argument("table", help="the golden table (check, update) or a fresh "
+                                 "results/tables/paper_comparison.csv (check-paper, "
+                                 "update-paper)")
+    p.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (1e-6)")
+    p.add_argument("--golden", default=None,
+                   help="check-paper/update-paper: the golden paper comparison (default: "
+                        "tests/golden/paper_comparison.csv)")
     return parser
 
 
-def _load(args: argparse.Namespace):
-    conventions = get_conventions(getattr(args, "conventions", DEFAULT_CONVENTIONS))
-    close = conventions.close_holes if args.close_holes is None else args.close_holes
-    return load_mesh(args.mesh, close_holes=close, normalisation=args.normalise,
-                     components=args.components)
+def _request(args: argparse.Namespace):
+    from shaperep.harness.request import RunRequest
+
+    params: dict[str, Any] = {}
+    for name, value in args.param:
+        if name in params:
+            raise ShapeRepError(f"--param {name} given twice ({params[name]!r} and {value!r})")
+        params[name] = value
+    return RunRequest.create(args.mesh, args.method, args.k, params=params, alpha=args.alpha,
+                             projection=args.projection, measure=args.measure,
+                             conventions=args.conventions, solver=args.solver,
+                             threads=args.threads, close_holes=args.close_holes,
+                             normalise=args.normalise, components=args.components)
 
 
-def _params(args: argparse.Namespace) -> dict[str, Any]:
-    params = dict(args.param)
-    if getattr(args, "alpha", None) not in (None, "auto"):
-        params["alpha"] = args.alpha
-    return resolve_params(args.method, params, args.conventions)
+def _progress(args: argparse.Namespace, measure: str):
+    if args.quiet or not sys.stderr.isatty():
+        return None
+
+    def show(sample) -> None:
+        print(f"  α = {sample.alpha:.4f}  {measure} = {sample.mse:.6g}  ({sample.stage})",
+              file=sys.stderr, flush=True)
+
+    return show
 
 
 def cmd_methods(args: argparse.Namespace) -> None:
-    registry = methods.registry()
+    from shaperep import registry
+
+    methods = registry.registry()
     if args.json:
-        print(json.dumps([m.as_dict() for m in registry.values()], indent=2))
+        print(json.dumps([{**m.as_dict(), "origin": registry.origin(m.name)}
+                          for m in methods.values()], indent=2))
         return
-    for m in registry.values():
+    for m in methods.values():
         print(f"{m.name:18s} {m.description}")
         for p in m.parameters:
             spec = "|".join(p.choices) if p.choices else f"[{p.low}, {p.high}]"
             print(f"{'':20s}{p.name} = {p.default}  ({spec}) {p.description}")
+        if not registry.origin(m.name).startswith("methods/"):
+            print(f"{'':20s}(from {registry.origin(m.name)})")
 
 
 def cmd_meshes(args: argparse.Namespace) -> None:
+    from shaperep.geometry import catalog, procedural
+
     entries = [{"name": e.name, "file": e.file, "vertices": e.vertices, "faces": e.faces,
-                "scale": e.scale} for e in data.registry().values()]
+                "scale": e.scale} for e in catalog.registry().values()]
     shapes = [{"name": f"procedural:{name}", "default_level": level}
               for name, level in procedural.PROCEDURAL_SHAPES.items()]
     if args.json:
@@ -140,7 +191,8 @@ def cmd_meshes(args: argparse.Namespace) -> None:
 
 
 def cmd_info(args: argparse.Namespace) -> None:
-    from shaperep.mesh import boundary_loops
+    from shaperep.geometry.repairs import boundary_loops
+    from shaperep.geometry.sources import load_mesh
 
     mesh = load_mesh(args.mesh, close_holes=bool(args.close_holes),
                      normalisation=args.normalise, components=args.components)
@@ -156,41 +208,42 @@ def cmd_info(args: argparse.Namespace) -> None:
 
 
 def cmd_mse(args: argparse.Namespace) -> None:
-    conventions = get_conventions(args.conventions)
-    mesh = _load(args)
-    params = _params(args)
-    projection = args.projection or conventions.projection_for(args.method)
-    measure = args.measure or conventions.measure
+    from shaperep.harness.run import execute
 
-    def progress(sample) -> None:
-        print(f"  α = {sample.alpha:.4f}  {measure} = {sample.mse:.6g}  ({sample.stage})",
-              file=sys.stderr, flush=True)
-
-    result = run_mse(mesh, args.method, args.k, alpha="auto" if args.alpha == "auto" else None,
-                     params=params, projection=projection, measure=measure,
-                     solver=args.solver, progress=progress)
-    if not math.isfinite(result.mse):
-        raise NumericalError(f"{result.measure} error is not finite ({result.mse}) for "
-                             f"{result.method} k={result.k}")
-    out = {**result.as_dict(), "conventions": conventions.name}
+    request = _request(args)
+    result = execute(request, progress=_progress(args, request.measure))
+    row = result.rows()[0]
+    if not math.isfinite(row["mse"]):
+        raise NumericalError(f"{row['measure']} error is not finite ({row['mse']}) for "
+                             f"{row['method']} k={row['k']}")
     if args.json:
-        print(json.dumps(out))
+        samples = [] if result.search is None else [
+            {"alpha": s.alpha, "mse": s.mse, "stage": s.stage} for s in result.search.samples]
+        print(json.dumps({**row, "alpha_samples": samples}))
         return
-    alpha = "" if result.alpha is None else f"  alpha={result.alpha:.4f}"
-    print(f"{result.mesh}  n={result.n_vertices}  {result.method}  k={result.k}{alpha}  "
-          f"{result.projection}  {result.measure}={result.mse:.6g}  ({result.seconds:.1f} s)")
+    alpha = "" if row["alpha"] is None else f"  alpha={row['alpha']:.4f}"
+    print(f"{row['mesh']}  n={row['n_vertices']}  {row['method']}  k={row['k']}{alpha}  "
+          f"{row['projection']}  {row['measure']}={row['mse']:.6g}  ({row['seconds']:.1f} s)")
 
 
 def cmd_basis(args: argparse.Namespace) -> None:
-    mesh = _load(args)
-    basis = build_basis(mesh, args.method, args.k, _params(args), args.solver)
+    from shaperep.harness.run import execute
+
+    request = _request(args)
+    basis = execute(request, progress=_progress(args, request.measure)).basis
     basis.save(args.out)
     print(f"wrote {args.out}: k={basis.k} n={basis.n} λ_max={basis.eigenvalues[-1]:.6g} "
           f"residual={basis.residual:.1e} ({basis.seconds:.1f} s, {basis.solver})")
 
 
+def cmd_regression(args: argparse.Namespace) -> int:
+    from shaperep.harness import regression
+
+    return regression.run(args.action, args.table, args.rtol, args.golden)
+
+
 COMMANDS = {"methods": cmd_methods, "meshes": cmd_meshes, "info": cmd_info, "mse": cmd_mse,
-            "basis": cmd_basis}
+            "basis": cmd_basis, "regression": cmd_regression}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -201,13 +254,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     warnings.showwarning = show_warning
     try:
-        COMMANDS[args.command](args)
+        return COMMANDS[args.command](args) or 0
     except ShapeRepError as exc:
         print(f"shaperep: error: {_with_context(args, str(exc))}", file=sys.stderr)
         return EXIT_USER_ERROR
     except BrokenPipeError:  # output piped into `head` & co.: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except KeyboardInterrupt:
+        print("shaperep: interrupted", file=sys.stderr)
+        return 130
     except (OSError, MemoryError) as exc:
         text = f"{type(exc).__name__}: {exc}"
         print(f"shaperep: error: {_with_context(args, text)}", file=sys.stderr)
@@ -216,19 +272,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         text = f"internal error ({type(exc).__name__}: {exc}); please report it"
         print(f"shaperep: error: {_with_context(args, text)}", file=sys.stderr)
         return EXIT_INTERNAL_ERROR
-    return 0
 
 
 def _with_context(args: argparse.Namespace, message: str) -> str:
     """One line naming the file (if the message does not already) and the job that failed."""
     message = " ".join(message.split())
     mesh = getattr(args, "mesh", None)
-    if mesh is None or str(mesh) in message:
+    if mesh is None:
         return message
     job = args.command
     if getattr(args, "method", None):
         job += f" --method {args.method} --k {args.k}"
-    return f"{mesh}: {message} [job: {job}]"
+    elif str(mesh) in message:
+        return message
+    prefix = "" if str(mesh) in message else f"{mesh}: "
+    return f"{prefix}{message} [job: {job}]"
 
 
 if __name__ == "__main__":

@@ -1,28 +1,51 @@
-"""The plug-in contract for a metric: a :class:`Method` with declared :class:`Parameter` s.
+"""The plug-in API for a metric: a :class:`Method` with declared :class:`Parameter` s and
+:class:`Property` s. Import it as ``from shaperep import Method, Parameter``.
 
-A method turns a mesh (and its parameters, e.g. α) into a ``(stiffness, mass)`` pair of sparse
-(n, n) matrices, stiffness symmetric PSD and mass SPD (see :mod:`shaperep.operators` for the
-sign convention). Methods live one per file in the top-level ``methods`` package, each module
-defining ``METHOD = Method(...)``; ``methods.registry()`` discovers them.
+**Sign convention (the only one in the package).** ``operator(mesh, **params)`` returns
+``(stiffness, mass)``, two sparse (n, n) matrices: ``stiffness`` symmetric positive
+semidefinite (libigl's ``cotmatrix`` is negative semidefinite, so the cotangent stiffness is
+``-cotmatrix``), ``mass`` symmetric positive definite. A basis solves
+``stiffness @ φ = λ · mass @ φ`` with eigenvalues λ ≥ 0 ascending and Φᵀ M Φ = I.
+
+The mesh an operator receives has ``.vertices`` (n, 3) float64 and ``.faces`` (m, 3) int64,
+0-based, consistently oriented; both arrays are read-only.
+
+A method declares everything the harness needs to know about it: its parameters (validated
+here), a display label and colour (figures), defaults per convention bundle (e.g. the graph
+Laplacian's variant and projection under ``paper``), the parameters of one representative
+instance (``example``: the regression table uses it) and the mathematical properties that the
+contract tests check (:class:`Property`).
 """
 
 from __future__ import annotations
 
+import hashlib
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-import scipy.sparse as sp
-
 from shaperep.errors import MethodError
-from shaperep.mesh import Mesh
 
-OperatorFn = Callable[..., tuple[sp.spmatrix, sp.spmatrix]]
+OperatorFn = Callable[..., tuple[Any, Any]]
+NAME_PATTERN = re.compile(r"^[a-z][a-z0-9-]*$")
+
+#: Matplotlib colours a method without a declared colour gets, chosen by a hash of its name.
+FALLBACK_COLOURS = ("tab:brown", "tab:pink", "tab:olive", "tab:cyan", "darkgoldenrod",
+                    "teal", "slateblue", "crimson")
+
+
+def fallback_colour(name: str) -> str:
+    """A colour of :data:`FALLBACK_COLOURS` chosen by a hash of ``name`` (stable across runs)."""
+    return FALLBACK_COLOURS[hashlib.sha256(name.encode()).digest()[0] % len(FALLBACK_COLOURS)]
 
 
 @dataclass(frozen=True)
 class Parameter:
-    """A method parameter: numeric with a [low, high] range, or a string with ``choices``."""
+    """A method parameter: numeric with a [low, high] range, or a string with ``choices``.
+
+    An integer ``default`` makes the parameter integer-valued.
+    """
 
     name: str
     default: float | int | str
@@ -39,12 +62,18 @@ class Parameter:
                 raise MethodError(f"{self.name} must be one of {', '.join(self.choices)}, "
                                   f"got {text!r}")
             return text
+        if isinstance(value, bool):
+            raise MethodError(f"{self.name} must be a number, got {value!r}")
         try:
-            number = int(value) if isinstance(self.default, int) else float(value)
+            number = float(value)
         except (TypeError, ValueError):
             raise MethodError(f"{self.name} must be a number, got {value!r}") from None
-        if number != number:  # NaN
-            raise MethodError(f"{self.name} must be a number, got NaN")
+        if number != number or number in (float("inf"), float("-inf")):
+            raise MethodError(f"{self.name} must be a finite number, got {value!r}")
+        if isinstance(self.default, int):
+            if number != int(number):
+                raise MethodError(f"{self.name} must be an integer, got {value!r}")
+            number = int(number)
         if (self.low is not None and number < self.low) or (
                 self.high is not None and number > self.high):
             raise MethodError(f"{self.name} = {number} is outside [{self.low}, {self.high}]")
@@ -60,27 +89,148 @@ class Parameter:
         return out
 
 
+#: Property kinds and what the contract tests check for each (tests/test_contracts.py).
+PROPERTY_KINDS = {
+    "equals": "the operator equals another method's (at its defaults) at these parameters",
+    "scale-invariant": "scaling the mesh by β leaves the eigenvalues unchanged",
+    "intrinsic": "an isometric deformation (same edge lengths) leaves the operator unchanged",
+    "affine-invariant": "a volume-preserving affine map leaves the spectrum unchanged, up to "
+                        "the discretisation error of the curvature estimate",
+}
+
+
 @dataclass(frozen=True)
+class Property:
+    """A mathematical fact about a method, checked by the contract tests.
+
+    ``kind`` is a key of :data:`PROPERTY_KINDS`; ``at`` the parameters where it holds
+    (``(("alpha", 1.0),)``: at α = 1); ``other`` the method an ``equals`` property names.
+    Build them with :func:`equals`, :func:`scale_invariant`, :func:`intrinsic` and
+    :func:`affine_invariant`.
+    """
+
+    kind: str
+    at: tuple[tuple[str, Any], ...] = ()
+    other: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in PROPERTY_KINDS:
+            raise MethodError(f"unknown property kind {self.kind!r}; known: "
+                              f"{', '.join(PROPERTY_KINDS)}")
+        if (self.kind == "equals") != (self.other is not None):
+            raise MethodError("an 'equals' property (and only it) names another method")
+
+    @property
+    def params(self) -> dict[str, Any]:
+        return dict(self.at)
+
+    def describe(self) -> str:
+        where = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+                          for k, v in self.at)
+        text = f"equals {self.other}" if self.kind == "equals" else self.kind
+        return f"{text} at {where}" if where else text
+
+
+def equals(other: str, **at: Any) -> Property:
+    """The operator equals ``other``'s at the parameters ``at``: ``equals("lbo", alpha=0.0)``."""
+    return Property("equals", tuple(sorted(at.items())), other)
+
+
+def scale_invariant(**at: Any) -> Property:
+    """Scaling the mesh leaves the eigenvalues unchanged (at the parameters ``at``)."""
+    return Property("scale-invariant", tuple(sorted(at.items())))
+
+
+def intrinsic(**at: Any) -> Property:
+    """The operator depends on edge lengths only (at the parameters ``at``)."""
+    return Property("intrinsic", tuple(sorted(at.items())))
+
+
+def affine_invariant(**at: Any) -> Property:
+    """Volume-preserving affine maps leave the spectrum unchanged (at the parameters ``at``)."""
+    return Property("affine-invariant", tuple(sorted(at.items())))
+
+
+@dataclass(frozen=True)
+class Defaults:
+    """What one convention bundle changes for a method: parameter defaults and the projection
+    (``None``: the bundle's own)."""
+
+    params: tuple[tuple[str, Any], ...] = ()
+    projection: str | None = None
+
+
+def defaults(projection: str | None = None, **params: Any) -> Defaults:
+    """Convention defaults, e.g. ``defaults(projection="unit-columns", variant="random-walk")``."""
+    return Defaults(tuple(sorted(params.items())), projection)
+
+
+@dataclass(frozen=True, eq=False)
 class Method:
     """A metric plug-in.
 
     Attributes
     ----------
-    name : registry key, e.g. ``"lbo"`` (lower-case, dashes).
+    name : registry key, lower-case with dashes (``"lbo"``); the workflow's method names.
     description : one line for ``shaperep methods``.
-    operator : ``operator(mesh, **params) -> (stiffness, mass)``.
-    parameters : declared parameters; a numeric one named ``alpha`` in [0, 1] makes the method
-        searchable by :mod:`shaperep.alpha_search`.
+    operator : ``operator(mesh, **params) -> (stiffness, mass)`` (see the module docstring).
+    parameters : declared parameters; one named ``alpha`` with range [0, 1] makes the method
+        searchable (``--alpha auto``).
+    label : display name in figures and captions (default: ``name``).
+    colour : matplotlib colour in figures (default: one chosen from the name).
+    conventions : ``{bundle name: Defaults}``, e.g. ``{"paper": defaults(variant=...)}``.
+    properties : mathematical facts the contract tests check (:class:`Property`).
+    example : parameters of one representative instance (the regression table, tests).
     """
 
     name: str
     description: str
     operator: OperatorFn
     parameters: tuple[Parameter, ...] = field(default=())
+    label: str = ""
+    colour: str = ""
+    conventions: Mapping[str, Defaults] = field(default_factory=dict)
+    properties: tuple[Property, ...] = field(default=())
+    example: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not NAME_PATTERN.match(self.name):
+            raise MethodError(f"method name {self.name!r} must be lower-case letters, digits "
+                              "and dashes, starting with a letter")
+        if not self.description or "\n" in self.description:
+            raise MethodError(f"method {self.name!r}: description must be one non-empty line")
+        if not callable(self.operator):
+            raise MethodError(f"method {self.name!r}: operator must be callable")
+        names = [p.name for p in self.parameters]
+        if len(set(names)) != len(names):
+            raise MethodError(f"method {self.name!r} declares a parameter twice")
+        for bundle, d in self.conventions.items():
+            self.resolve(dict(d.params))  # a typo in a convention default fails at import
+            if not isinstance(d, Defaults):
+                raise MethodError(f"method {self.name!r}: conventions[{bundle!r}] must be a "
+                                  "Defaults (use shaperep.method.defaults(...))")
+        for prop in self.properties:
+            self.resolve(prop.params)
+        self.resolve(dict(self.example))
 
     @property
     def has_alpha(self) -> bool:
         return any(p.name == "alpha" for p in self.parameters)
+
+    @property
+    def display_label(self) -> str:
+        return self.label or self.name
+
+    @property
+    def display_colour(self) -> str:
+        return self.colour or fallback_colour(self.name)
+
+    def parameter(self, name: str) -> Parameter:
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise MethodError(f"method {self.name!r} has no parameter {name!r} "
+                          f"(parameters: {', '.join(p.name for p in self.parameters) or 'none'})")
 
     def resolve(self, params: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """Defaults filled in, every value validated; unknown names are an error."""
@@ -92,14 +242,23 @@ class Method:
                               f"(parameters: {', '.join(known) or 'none'})")
         return {name: p.coerce(params.get(name, p.default)) for name, p in known.items()}
 
-    def build(self, mesh: Mesh, **params: Any) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-        """Validated parameters → (stiffness, mass) as CSR matrices."""
+    def convention_defaults(self, bundle: str) -> Defaults:
+        return self.conventions.get(bundle, Defaults())
+
+    def build(self, mesh: Any, **params: Any):
+        """Validated parameters → (stiffness, mass) as CSR matrices (see the sign convention)."""
+        import scipy.sparse as sp
+
         stiffness, mass = self.operator(mesh, **self.resolve(params))
         return sp.csr_matrix(stiffness), sp.csr_matrix(mass)
 
     def as_dict(self) -> dict[str, Any]:
         return {"name": self.name, "description": self.description,
-                "parameters": [p.as_dict() for p in self.parameters]}
+                "label": self.display_label, "colour": self.display_colour,
+                "parameters": [p.as_dict() for p in self.parameters],
+                "conventions": {b: {"params": dict(d.params), "projection": d.projection}
+                                for b, d in self.conventions.items()},
+                "properties": [p.describe() for p in self.properties]}
 
 
 ALPHA = Parameter("alpha", 0.5, "interpolation exponent: 0 is the regular metric", 0.0, 1.0)

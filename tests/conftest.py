@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from shaperep.mesh import Mesh, load_mesh
+from shaperep.geometry.mesh import Mesh
+from shaperep.geometry.sources import load_mesh
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_MIRROR = REPO.parent / "shared" / "meshes"

@@ -17,8 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from shaperep.procedural import icosphere
+from shaperep.geometry.procedural import icosphere
 
 ERROR, RESULT = "error", "result"
 
@@ -143,17 +142,16 @@ def cube(n: int = 4) -> tuple[np.ndarray, np.ndarray]:
 # --------------------------------------------------------------------------- cases
 
 
-METHODS = ("lbo", "interpolated", "scale-invariant", "equi-affine")
-
-
 @dataclass(frozen=True)
 class Case:
     """One corpus entry.
 
     ``outcome`` is ``error`` (loading fails: ``shaperep info`` and ``shaperep mse`` both give the
     one-line error containing ``expect``) or ``result`` (the mesh loads, ``expect`` appears in
-    the ``info`` output or its warnings, and every method in :data:`METHODS` gives a finite
-    score, except those in ``fails``: method → expected substring of its one-line error).
+    the ``info`` output or its warnings, and every registered method either gives a finite
+    score or — only where the case allows it — a one-line error containing one of ``allowed``
+    (e.g. a |K|-weighted metric on a developable surface). With ``allowed``, at least one
+    method must hit one of those errors, and at least one must succeed unless ``all_fail``).
     """
 
     name: str
@@ -162,7 +160,8 @@ class Case:
     outcome: str
     expect: str = ""
     options: tuple[str, ...] = ()
-    fails: tuple[tuple[str, str], ...] = ()
+    allowed: tuple[str, ...] = ()
+    all_fail: bool = False
     k: int = 5
 
 
@@ -418,21 +417,20 @@ CASES: tuple[Case, ...] = (
     Case("non-orientable", "a Möbius strip", _mesh("mobius.obj", mobius), ERROR,
          "not orientable"),
     Case("flat-grid", "a flat square: K = 0 at every interior vertex, median |K| = 0",
-         _mesh("flat.obj", grid), RESULT, "boundary_loops  1"),
+         _mesh("flat.obj", grid), RESULT, "boundary_loops  1",
+         allowed=("curvedness is zero at every vertex",)),
     Case("flat-grid-eps0", "the flat square with ε = 0: zero curvature weights, singular mass",
          _mesh("flat0.obj", grid), RESULT, "boundary_loops  1", options=("--param", "eps=0"),
-         fails=(("interpolated", "mass matrix would be singular"),
-                ("scale-invariant", "mass matrix would be singular"))),
+         allowed=("mass matrix would be singular", "curvedness is zero at every vertex")),
     Case("developable-tube", "an open cylinder: K = 0 at every vertex",
          _mesh("tube.obj", open_cylinder), RESULT, "boundary_loops  2",
-         fails=(("interpolated", "Gaussian curvature is zero at every vertex"),
-                ("scale-invariant", "Gaussian curvature is zero at every vertex"))),
+         allowed=("Gaussian curvature is zero at every vertex",
+                  "mass matrix would be singular")),
     Case("cube", "a closed cube: K = 0 except at 8 corners (median |K| = 0)",
          _mesh("cube.obj", cube), RESULT, "boundary_loops  0"),
     Case("fewer-vertices-than-k", "a tetrahedron (4 vertices) with k = 10",
          _mesh("tetra.obj", tetrahedron), RESULT, "n_vertices      4", k=10,
-         fails=tuple((m, "k = 10 must be between 1 and the number of vertices (4)")
-                     for m in METHODS)),
+         allowed=("k = 10 is larger than the mesh's 4 vertices",), all_fail=True),
     Case("huge-scale", "the sphere scaled by 1e6", _mesh("huge.obj", lambda: sphere(1, 1e6)),
          RESULT, ""),
     Case("tiny-scale", "the sphere scaled by 1e-6", _mesh("tiny.obj", lambda: sphere(1, 1e-6)),

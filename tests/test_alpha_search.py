@@ -1,20 +1,129 @@
-"""The bounded α search on functions with a known minimiser."""
+"""The α search: both engines find the minimum of the exact error curve with few solves, α*
+is an exact sample, and the returned basis is the winning solve itself (never solved twice)."""
 
+from __future__ import annotations
+
+import numpy as np
 import pytest
+import scipy.sparse as sp
 
-from shaperep.alpha_search import search_alpha
-
-
-@pytest.mark.parametrize("target", [0.0, 0.137, 0.4, 0.77, 1.0])
-def test_finds_the_minimum_of_a_smooth_function(target):
-    result = search_alpha(lambda a: (a - target) ** 2 + 1.0)
-    assert result.alpha == pytest.approx(target, abs=5e-3)
-    assert result.mse == min(s.mse for s in result.samples)
-    assert {s.stage for s in result.samples} <= {"grid", "refine"}
+from shaperep import registry
+from shaperep.spectral.alpha import ANCHORS, MAX_REFINE, search_alpha
+from shaperep.spectral.eigen import solve_eigenbasis
+from shaperep.spectral.projection import Projector
+from shaperep.spectral.reduced import ReducedModel
 
 
-def test_samples_are_unique_and_in_bounds():
-    result = search_alpha(lambda a: abs(a - 0.31))
-    alphas = [s.alpha for s in result.samples]
-    assert len(alphas) == len(set(alphas))
-    assert all(0.0 <= a <= 1.0 for a in alphas)
+class CountingSolve:
+    """``solve`` for the search that counts its calls (every call is a full eigen solve)."""
+
+    def __init__(self, solver: str | None = None):
+        self.calls, self.solver = 0, solver
+
+    def __call__(self, stiffness, mass, k):
+        self.calls += 1
+        return solve_eigenbasis(stiffness, mass, k, self.solver)
+
+
+def _build(mesh, name="interpolated", **params):
+    method = registry.get(name)
+    return lambda alpha: method.build(mesh, **{**params, "alpha": alpha})
+
+
+def _exact_error(mesh, build, k, alpha, projection="metric", measure="area"):
+    basis = solve_eigenbasis(*build(alpha), k, "arpack")
+    return Projector(mesh, basis, projection).error(k, measure)
+
+
+def test_exact_engine_on_a_small_mesh(sphere2):
+    """162 vertices (dense): grid + Brent; α* within the tolerance of a fine exact grid."""
+    solve = CountingSolve()
+    build = _build(sphere2)
+    found = search_alpha(sphere2, build, 15, projection="metric", measure="area", solve=solve,
+                         xtol=5e-3)
+    assert found.engine == "exact"
+    assert solve.calls == found.n_solves == len(found.samples)
+    assert found.mse == min(s.mse for s in found.samples)
+    grid = np.linspace(0, 1, 101)
+    reference = [_exact_error(sphere2, build, 15, a) for a in grid]
+    # the search's minimum is within 0.1 % of the fine grid's (it is a local search on a
+    # curve that may have several shallow minima)
+    assert found.mse <= min(reference) * 1.001
+    assert found.basis.k == 15
+    assert Projector(sphere2, found.basis).error(15, "area") == pytest.approx(found.mse,
+                                                                              rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def sphere4():
+    from shaperep.geometry.sources import load_mesh
+
+    return load_mesh("procedural:bumpy-sphere:4")  # 2562 vertices
+
+
+def test_subspace_engine_few_solves_and_the_winner_is_returned(sphere4):
+    k = 40
+    solve = CountingSolve()
+    build = _build(sphere4)
+    found = search_alpha(sphere4, build, k, projection="metric", measure="area", solve=solve)
+    assert found.engine == "subspace"
+    assert solve.calls == found.n_solves <= len(ANCHORS) + MAX_REFINE
+    assert found.n_approx >= 10
+    exact = [s for s in found.samples if s.stage != "approx"]
+    assert found.mse == min(s.mse for s in exact)
+    assert any(s.alpha == found.alpha for s in exact)
+    # the basis handed back is the winning exact solve (k columns), with its exact error
+    assert found.basis.k == k
+    assert Projector(sphere4, found.basis).error(k, "area") == pytest.approx(found.mse,
+                                                                             rel=1e-12)
+    # and that error is what the baseline solver gives at α*
+    assert _exact_error(sphere4, build, k, found.alpha) == pytest.approx(found.mse, rel=1e-7)
+    # approximate samples follow the exact curve (Rayleigh–Ritz in one basis of k + margin):
+    # within 25 % anywhere on the curve (docs/performance.md measures 0.2–1.5 % near anchors)
+    probe = next(s for s in found.samples if s.stage == "approx")
+    assert probe.mse == pytest.approx(_exact_error(sphere4, build, k, probe.alpha), rel=0.25)
+
+
+def test_subspace_alpha_matches_a_dense_exact_search(sphere4):
+    """α* of the subspace search against the best of 41 exact solves on [0, 1]."""
+    k = 40
+    build = _build(sphere4)
+    found = search_alpha(sphere4, build, k, projection="metric", measure="area",
+                         solve=CountingSolve())
+    grid = np.linspace(0, 1, 41)
+    reference = [_exact_error(sphere4, build, k, a) for a in grid]
+    # never worse than the 0.025-spaced exact grid by more than 0.5 % (its error between
+    # grid points); usually better, because it refines near the minimum
+    assert found.mse <= min(reference) * 1.005
+
+
+@pytest.fixture(scope="module")
+def rr_bases(sphere4):
+    method = registry.get("interpolated")
+    return {a: solve_eigenbasis(*method.build(sphere4, alpha=a), 40, "arpack")
+            for a in (0.2, 0.25, 0.3)}
+
+
+@pytest.mark.parametrize("projection", ["metric", "area-optimal", "unit-columns"])
+@pytest.mark.parametrize("measure", ["area", "frobenius", "relative-area"])
+def test_reduced_model_matches_exact_scores(sphere4, rr_bases, projection, measure):
+    """Reduced-coordinate error: exact at the anchors (round-off), close in between (RR in the
+    union of the two anchor bases; measured 5e-5…6e-4, asserted 2e-3)."""
+    k, method = 40, registry.get("interpolated")
+    u, _ = np.linalg.qr(np.hstack([rr_bases[0.2].eigenvectors, rr_bases[0.3].eigenvectors]))
+    stiffness = method.build(sphere4, alpha=0.0)[0]
+    model = ReducedModel(sphere4, u, k, projection, measure, stiffness)
+    for alpha, rel in ((0.2, 1e-10), (0.25, 2e-3), (0.3, 1e-10)):
+        mass = method.build(sphere4, alpha=alpha)[1].diagonal()
+        exact = Projector(sphere4, rr_bases[alpha], projection).error(k, measure)
+        assert model.error(mass) == pytest.approx(exact, rel=rel)
+
+
+def test_reduced_model_with_alpha_dependent_stiffness(sphere4):
+    """equi-affine: the stiffness changes with α; projected per sample, exact at the anchor."""
+    k, method = 20, registry.get("equi-affine")
+    stiffness, mass = method.build(sphere4, alpha=0.4)
+    basis = solve_eigenbasis(stiffness, mass, k, "arpack")
+    model = ReducedModel(sphere4, np.linalg.qr(basis.eigenvectors)[0], k, "metric", "area")
+    value = model.error(sp.csr_matrix(mass).diagonal(), sp.csr_matrix(stiffness))
+    assert value == pytest.approx(Projector(sphere4, basis).error(k, "area"), rel=1e-8)

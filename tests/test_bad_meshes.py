@@ -17,12 +17,12 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from corpus import CASES, ERROR, METHODS, RESULT, grid, write_obj
+from corpus import CASES, ERROR, RESULT, grid, write_obj
 
-import methods
-from shaperep import eigen
+from shaperep import registry
 from shaperep.cli import main
 from shaperep.errors import NumericalError
+from shaperep.spectral import arpack, eigen
 
 PROGRESS = "  α = "  # progress lines of --alpha auto (stderr)
 
@@ -85,22 +85,28 @@ def test_corpus_case(case, tmp_path, capfd):
     assert case.expect in out + err, f"expected {case.expect!r} in:\n{out}{err}"
     rc, out, err = run_cli(capfd, ["info", path, "--json", *mesh_options])
     assert_finite(json.loads(out))
-    fails = dict(case.fails)
-    for method in METHODS:
+    failed, succeeded = [], []
+    for method in registry.names():
         argv = ["mse", path, "--method", method, "--k", str(case.k), "--json", *mesh_options]
-        declared = {q.name for q in methods.get(method).parameters}
+        declared = {q.name for q in registry.get(method).parameters}
         for p in params:
             if p.split("=")[0] in declared:
                 argv += ["--param", p]
         rc, out, err = run_cli(capfd, argv)
-        if method in fails:
-            message = assert_one_line_error(rc, err, path, fails[method])
+        if rc != 0 and case.allowed:
+            message = assert_one_line_error(rc, err, path, "")
+            assert any(a in message for a in case.allowed), f"{method}: {message}"
             assert f"--method {method}" in message, f"error does not name the job: {message}"
+            failed.append(method)
             continue
         assert "Traceback" not in err and rc == 0, f"{method}: {err}"
         result = json.loads(out)
         assert_finite(result)
         assert result["mse"] >= 0
+        succeeded.append(method)
+    if case.allowed:
+        assert failed, f"no method hit the documented error {case.allowed}"
+        assert not succeeded if case.all_fail else succeeded, (failed, succeeded)
 
 
 @pytest.mark.parametrize("name", ["empty-file", "truncated-ply", "garbage-obj",
@@ -134,7 +140,7 @@ def test_flat_majority_warns_and_uses_the_mean(tmp_path, capfd):
     path = str(write_obj(tmp_path / "flat.obj", *grid()))
     rc, _, err = run_cli(capfd, ["mse", path, "--method", "scale-invariant", "--k", "5"])
     assert rc == 0, err
-    assert "median |K| is 0" in err and "mean |K|" in err
+    assert "median |Gaussian curvature| is 0" in err and "relative to the mean" in err
 
 
 # --------------------------------------------------------------------------- numerical faults
@@ -142,7 +148,7 @@ def test_flat_majority_warns_and_uses_the_mean(tmp_path, capfd):
 
 def _sparse_job(capfd, monkeypatch, fault) -> str:
     """An lbo job large enough (642 vertices) for the sparse ARPACK solver, with ``fault``."""
-    monkeypatch.setattr(eigen.spla, "eigsh", fault)
+    monkeypatch.setattr(arpack.spla, "eigsh", fault)
     spec = "procedural:bumpy-sphere:3"
     rc, _, err = run_cli(capfd, ["mse", spec, "--method", "lbo", "--k", "5"])
     return assert_one_line_error(rc, err, spec, "")
@@ -192,15 +198,14 @@ def test_indefinite_mass_is_refused():
 
 
 def test_non_finite_score_is_an_error_not_a_table_value(capfd, monkeypatch):
-    import shaperep.cli as cli
-    from shaperep.pipeline import run_mse
+    from shaperep.harness import run
 
-    def nan_mse(*args, **kwargs):
-        result = run_mse(*args, **kwargs)
-        result.mse = float("nan")
-        return result
+    original = run.score_rows
 
-    monkeypatch.setattr(cli, "run_mse", nan_mse)
+    def nan_rows(*args, **kwargs):
+        return [{**row, "mse": float("nan")} for row in original(*args, **kwargs)]
+
+    monkeypatch.setattr(run, "score_rows", nan_rows)
     spec = "procedural:bumpy-sphere:1"
     rc, out, err = run_cli(capfd, ["mse", spec, "--method", "lbo", "--k", "5", "--json"])
     assert out == ""
@@ -208,12 +213,10 @@ def test_non_finite_score_is_an_error_not_a_table_value(capfd, monkeypatch):
 
 
 def test_unexpected_exception_is_one_line(capfd, monkeypatch):
-    import shaperep.cli as cli
-
     def boom(*args, **kwargs):
         raise TypeError("synthetic bug")
 
-    monkeypatch.setattr(cli, "run_mse", boom)
+    monkeypatch.setattr("shaperep.harness.run.execute", boom)
     rc, _, err = run_cli(capfd, ["mse", "procedural:bumpy-sphere:1", "--method", "lbo",
                                  "--k", "5"])
     assert rc == 3 and "Traceback" not in err

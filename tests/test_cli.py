@@ -7,7 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from shaperep.eigen import Eigenbasis
+from shaperep.harness.rows import SCORE_COLUMNS
+from shaperep.spectral.basis import Eigenbasis
 
 
 def run(*args: str, check: bool = True) -> subprocess.CompletedProcess:
@@ -18,35 +19,43 @@ def run(*args: str, check: bool = True) -> subprocess.CompletedProcess:
     return proc
 
 
-def test_methods_lists_five_with_parameters():
+def test_methods_lists_the_registry_with_parameters_and_properties():
+    from shaperep import registry
+
     listed = json.loads(run("methods", "--json").stdout)
-    names = {m["name"] for m in listed}
-    assert {"graph-laplacian", "lbo", "scale-invariant", "interpolated", "equi-affine"} <= names
+    assert [m["name"] for m in listed] == registry.names()
     interp = next(m for m in listed if m["name"] == "interpolated")
     alpha = next(p for p in interp["parameters"] if p["name"] == "alpha")
     assert alpha["range"] == [0.0, 1.0]
+    assert "equals lbo at alpha = 0" in interp["properties"]
+    assert interp["origin"] == "methods/interpolated.py"
 
 
-def test_mse_json_has_the_documented_fields():
+def test_mse_json_is_one_score_row():
     out = json.loads(run("mse", "procedural:bumpy-sphere:3", "--method", "lbo", "--k", "20",
                          "--json").stdout)
-    for key in ("mesh", "n_vertices", "method", "k", "alpha", "projection", "mse", "seconds"):
-        assert key in out
+    assert list(out) == [*SCORE_COLUMNS, "alpha_samples"]
     assert out["n_vertices"] == 642 and out["k"] == 20 and out["mse"] > 0
+    assert out["solver"] == "sliced" and out["residual"] < 1e-8
+    assert out["scipy"] and out["libigl"] and out["platform"]
 
 
 def test_mse_alpha_auto_reports_samples():
-    out = json.loads(run("mse", "procedural:bumpy-sphere:2", "--method", "interpolated",
-                         "--k", "15", "--alpha", "auto", "--json").stdout)
+    proc = run("mse", "procedural:bumpy-sphere:2", "--method", "interpolated", "--k", "15",
+               "--alpha", "auto", "--json")
+    out = json.loads(proc.stdout)
     assert 0.0 <= out["alpha"] <= 1.0
     assert len(out["alpha_samples"]) >= 6
     assert out["mse"] == pytest.approx(min(s["mse"] for s in out["alpha_samples"]), rel=1e-9)
+    assert proc.stderr == ""  # not a terminal: no progress lines
 
 
-def test_basis_writes_npz(tmp_path):
-    target = tmp_path / "b.npz"
+@pytest.mark.parametrize("name", ["b.npz", "b.NPZ", "basis", "b.tmp.out"])
+def test_basis_writes_exactly_the_named_file(tmp_path, name):
+    target = tmp_path / name
     run("basis", "procedural:bumpy-sphere:3", "--method", "interpolated", "--k", "12",
         "--alpha", "0.3", "--out", str(target))
+    assert sorted(p.name for p in tmp_path.iterdir()) == [name]  # no stray temporary file
     basis = Eigenbasis.load(target)
     assert basis.eigenvectors.shape == (642, 12) and basis.eigenvalues.shape == (12,)
     with np.load(target) as z:
@@ -65,7 +74,13 @@ def test_basis_writes_npz(tmp_path):
         (["mse", "procedural:bumpy-sphere:1", "--method", "interpolated", "--k", "5",
           "--alpha", "1.5"], "outside [0.0, 1.0]"),
         (["mse", "procedural:bumpy-sphere:1", "--method", "lbo", "--k", "5", "--alpha", "0.5"],
-         "no parameter 'alpha'"),
+         "has no α parameter"),
+        (["mse", "procedural:bumpy-sphere:1", "--method", "lbo", "--k", "5", "--solver",
+          "fastest"], "unknown eigen solver 'fastest'"),
+        (["mse", "procedural:bumpy-sphere:1", "--method", "interpolated", "--k", "5",
+          "--alpha", "auto", "--param", "alpha=0.3"], "--param alpha=0.3 and --alpha auto"),
+        (["mse", "procedural:bumpy-sphere:1", "--method", "lbo", "--k", "5", "--param",
+          "mass=full", "--param", "mass=voronoi"], "--param mass given twice"),
         (["mse", "procedural:teapot", "--method", "lbo", "--k", "5"], "unknown procedural"),
         (["mse", "procedural:bumpy-sphere:1", "--method", "lbo", "--k", "5", "--param",
           "mass=nope"], "mass must be one of"),
@@ -82,6 +97,17 @@ def test_user_errors_are_one_line(args, fragment, tmp_path):
     assert fragment in lines[0]
 
 
-def test_help_on_every_command():
-    for command in ("methods", "meshes", "info", "mse", "basis"):
-        assert "usage" in run(command, "--help").stdout
+def test_help_documents_every_option():
+    """Each command's help lists each of its options (and nothing crashes)."""
+    from shaperep.cli import build_parser
+
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices
+    for command, sub in commands.items():
+        if command == "regression":
+            assert "check-paper" in run(command, "--help").stdout
+            continue
+        text = run(command, "--help").stdout
+        for action in sub._actions:
+            for option in action.option_strings:
+                assert option in text, f"{command}: {option} missing from --help"

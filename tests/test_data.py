@@ -3,12 +3,13 @@ clear errors naming the file and the mirror. The network is never touched (pooch
 
 from __future__ import annotations
 
+import re
 import shutil
 
 import pytest
 from conftest import DEFAULT_MIRROR
 
-from shaperep import data
+from shaperep.geometry import catalog as data
 from shaperep.cli import main
 from shaperep.errors import DataError
 
@@ -40,8 +41,21 @@ def _mirror_with(tmp_path, entry, content: bytes):
 
 def test_registry_rows_are_complete():
     for e in data.registry().values():
-        assert len(e.sha256) == 64 and int(e.sha256, 16) >= 0
+        assert re.fullmatch(r"[0-9a-f]{64}", e.sha256), e.name
+        assert e.url.startswith("https://") or not e.url
         assert e.file and e.scale > 0 and e.vertices > 0 and e.faces > 0
+
+
+def test_registry_hashes_and_sizes_match_the_mirror(mirror):
+    """Every registered file in the mirror has the registered sha256 and, read and validated,
+    the registered vertex and face counts."""
+    from shaperep.geometry.readers import read_mesh_file
+
+    for e in data.registry().values():
+        path = mirror / e.file
+        assert data.sha256_of(path) == e.sha256, e.name
+        vertices, faces = read_mesh_file(path)[:2]
+        assert (len(vertices), len(faces)) == (e.vertices, e.faces), e.name
 
 
 @pytest.mark.parametrize("allow", ["0", "1"])

@@ -1,6 +1,8 @@
-"""Result regression against tests/golden/fast.csv (regenerate: see docs/reproduction.md).
+"""Result regression against tests/golden/fast.csv (regenerate: `shaperep regression update
+tests/golden/fast.csv`, and say why in the commit).
 
-Procedural cases always run; the horse cases run through the mesh mirror (SHAPEREP_MESH_DIR).
+Every method shipped in methods/ is in the table (at its example parameters and each
+convention bundle's); procedural cases always run, the horse cases through the mesh mirror.
 """
 
 import numpy as np
@@ -8,9 +10,11 @@ import pandas as pd
 import pytest
 from conftest import REPO
 
-from shaperep import regression
-from shaperep.mesh import load_mesh
-from shaperep.pipeline import build_basis, scores
+from shaperep.geometry.sources import load_mesh
+from shaperep.harness import regression
+from shaperep.harness.request import RunRequest
+from shaperep.harness.run import solve
+from shaperep.spectral.projection import Projector
 
 GOLDEN = REPO / "tests" / "golden" / "fast.csv"
 
@@ -22,38 +26,47 @@ def actual(request) -> pd.DataFrame:
     return regression.compute_table()
 
 
-def test_scores_match_golden_table(actual):
-    expected = pd.read_csv(GOLDEN)
-    expected = expected[expected["mesh"].isin(set(actual["mesh"]))]
+@pytest.fixture(scope="module")
+def golden() -> pd.DataFrame:
+    return pd.read_csv(GOLDEN)
+
+
+def test_every_shipped_method_is_in_the_golden_table(golden):
+    assert set(regression.shipped_methods()) == set(golden["method"])
+
+
+def test_scores_match_golden_table(actual, golden):
+    expected = golden[golden["mesh"].isin(set(actual["mesh"]))]
     assert len(expected) == len(actual) > 0
     diff = regression.compare(expected, actual)
     assert diff.empty, "rows moved beyond rtol 1e-6:\n" + regression.format_diff(diff)
 
 
-def test_every_golden_value_is_finite(actual):
+def test_every_golden_value_is_finite_and_positive(actual):
     assert actual[regression.VALUE_COLUMNS].notna().all().all()
-    assert (actual["score"] > 0).all()
+    assert (actual["mse"] > 0).all()
 
 
-def test_comparison_detects_a_perturbed_input():
+def test_comparison_detects_a_perturbed_input(golden):
     """Moving one vertex by 1e-3 of the bbox diagonal must move some rows beyond tolerance."""
     mesh = load_mesh("procedural:bumpy-sphere:3")
-    expected = pd.read_csv(GOLDEN)
-    expected = expected[(expected["mesh"] == "procedural:bumpy-sphere:3")
-                        & (expected["method"] == "interpolated")]
+    expected = golden[(golden["mesh"] == "procedural:bumpy-sphere:3")
+                      & (golden["method"] == "interpolated")]
     ks = sorted(int(k) for k in expected["k"].unique())
+    params = expected["params"].iloc[0]
     vertices = mesh.vertices.copy()
     vertices[17] += 1e-3 * mesh.bbox_diagonal()
     perturbed = mesh.with_vertices(vertices)
-    basis = build_basis(perturbed, "interpolated", 31, {"alpha": 0.4})
-    rows = [{"mesh": "procedural:bumpy-sphere:3", "method": "interpolated",
-             "params": '{"alpha": 0.4}', "k": k, "projection": p, "measure": m, "score": v,
+    request = RunRequest.create("procedural:bumpy-sphere:3", "interpolated", 31, alpha=0.4)
+    basis = solve(request, perturbed)
+    rows = [{"mesh": "procedural:bumpy-sphere:3", "method": "interpolated", "params": params,
+             "k": k, "projection": p, "measure": m,
+             "mse": Projector(perturbed, basis, p).error(k, m),
              "eigenvalue_k": basis.eigenvalues[k - 1]}
-            for p in ("metric", "area-optimal") for m in ("area", "frobenius")
-            for k, v in scores(perturbed, basis, ks, p, m).items()]
+            for p in ("metric", "area-optimal") for m in ("area", "frobenius") for k in ks]
     diff = regression.compare(expected, pd.DataFrame(rows))
     assert len(diff) >= len(rows) // 2
-    assert "score_rel_change" in regression.format_diff(diff)
+    assert "mse_rel_change" in regression.format_diff(diff)
 
 
 def test_golden_k_ends_a_degenerate_cluster():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from shaperep import operators as ops
+from shaperep.geometry import operators as ops
 
 
 def _max_rel(a, b) -> float:
@@ -49,7 +49,7 @@ def test_anisotropic_stretch_along_an_axis_matches_rescaled_coordinates():
     On a flat grid in the xy plane every face frame is (x, y) up to a rotation about z, so we
     express G in each face frame: Rᵀ diag(s², 1) R.
     """
-    from shaperep.mesh import Mesh
+    from shaperep.geometry.mesh import Mesh
 
     x, y = np.meshgrid(np.linspace(0, 1, 7), np.linspace(0, 1, 6))
     v = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])

@@ -1,13 +1,15 @@
-"""environment.yml (conda) and pyproject.toml (pip) list the same dependencies."""
+"""Packaging: environment.yml (conda) and pyproject.toml (pip) agree, the plug-in folder is
+installed inside the package, and test-only tools stay out of the runtime dependencies."""
 
 import re
+import subprocess
+import sys
 import tomllib
 
 import yaml
 from conftest import REPO
 
-# PyPI name → conda-forge name where they differ
-CONDA_NAMES = {"pyyaml": "pyyaml", "libigl": "libigl"}
+PROJECT = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
 
 
 def _name(requirement: str) -> str:
@@ -15,8 +17,24 @@ def _name(requirement: str) -> str:
 
 
 def test_environment_matches_pyproject():
-    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
-    pip_names = {CONDA_NAMES.get(_name(r), _name(r)) for r in project["dependencies"]}
+    """Every runtime dependency has the same name on conda-forge and PyPI here."""
+    pip_names = {_name(r) for r in PROJECT["dependencies"]}
     env = yaml.safe_load((REPO / "environment.yml").read_text())
     conda = {_name(d) for d in env["dependencies"] if isinstance(d, str)} - {"python", "pip"}
     assert pip_names == conda
+
+
+def test_test_tools_are_an_extra_not_runtime_dependencies():
+    runtime = {_name(r) for r in PROJECT["dependencies"]}
+    test_extra = {_name(r) for r in PROJECT["optional-dependencies"]["test"]}
+    assert {"pytest", "ruff", "snakefmt"} <= test_extra
+    assert not test_extra & runtime
+
+
+def test_methods_folder_is_installed_as_shaperep_methods(tmp_path):
+    """Run from an empty folder, so the repository's own methods/ is not on sys.path."""
+    code = ("import importlib.util, shaperep.methods as m; "
+            "print(m.__name__, importlib.util.find_spec('methods') is None)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, check=True).stdout.split()
+    assert out == ["shaperep.methods", "True"]

@@ -1,21 +1,45 @@
-"""The README's code stays true: its metric example is the shipped methods/curvedness.py."""
+"""The README stays true: its two commands are the ones CI runs, its Python example runs as
+written, and the reproduced paper is named correctly wherever a title is written."""
 
 import re
+import subprocess
+import sys
 
+import pytest
 from conftest import REPO
 
-
-def test_readme_example_is_the_shipped_method():
-    readme = (REPO / "README.md").read_text()
-    section = readme[readme.index("## Adding a metric"):]
-    block = re.search(r"```python\n(.*?)```", section, re.S).group(1)
-    assert block == (REPO / "methods" / "curvedness.py").read_text()
+TITLE = "Shape representation by metric interpolation"
+WRONG_TITLE = "Spectral multidimensional scaling"
 
 
 def test_readme_starts_with_the_two_commands_ci_runs():
     lines = (REPO / "README.md").read_text().splitlines()
     fence = lines.index("```bash")
-    demo, tests = lines[fence + 1], lines[fence + 2]
+    demo, tests, end = lines[fence + 1], lines[fence + 2], lines[fence + 3]
+    assert end == "```"  # exactly two commands
     assert "config/demo.yaml" in demo and demo.startswith("python3.11 -m venv .venv")
-    assert tests.endswith(".venv/bin/pytest")
+    assert tests.startswith("python3.11 -m venv .venv") and tests.endswith(".venv/bin/pytest")
     assert tests in (REPO / ".ci" / "run").read_text()
+
+
+@pytest.mark.mirror
+def test_python_api_example_runs_exactly_as_written(mirror):
+    readme = (REPO / "README.md").read_text()
+    section = readme[readme.index("## Python API"):]
+    block = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    assert len(block.strip().splitlines()) == 5
+    proc = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    mse, alpha = (float(x) for x in proc.stdout.split())
+    assert mse == pytest.approx(1.29228e-05, rel=1e-4)  # docs/reproduction.md, LBO k = 300
+    assert 0.15 < alpha < 0.35  # the horse's α* (principled measure), 0.25 in the docs
+
+
+def test_the_paper_is_named_by_its_title_everywhere():
+    files = [REPO / "README.md", *(REPO / "docs").glob("*.md"),
+             *(REPO / "workflow" / "report").glob("*.rst"), REPO / "workflow" / "README.md"]
+    named = [p for p in files if TITLE in p.read_text()]
+    assert REPO / "workflow" / "report" / "workflow.rst" in named
+    assert REPO / "README.md" in named
+    assert not [p for p in files if WRONG_TITLE in p.read_text()]

@@ -7,21 +7,50 @@ so it never touches the repository's results/. It uses procedural meshes only (o
 from __future__ import annotations
 
 import copy
+import json
 import os
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
+from shaperep.harness.plan import PlanError, WorkflowPlan
+from shaperep.harness.sensitivity import sensitivity_plan
+
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+def assert_drawn(png: Path) -> np.ndarray:
+    """The PNG decodes and is not blank: at least 5 % of its pixels are not background."""
+    image = plt.imread(png)[..., :3]
+    ink = (np.abs(image - image[0, 0]).sum(axis=2) > 0.1).mean()
+    assert ink > 0.05, f"{png.name}: only {ink:.1%} of the pixels are drawn"
+    return image
+
+
+def assert_panels(png: Path, expected: int) -> None:
+    """The figure has ``expected`` coloured panels side by side (surfaces coloured by error,
+    or curves): columns holding saturated pixels — text and axes are grey — form that many
+    runs wider than 2 % of the figure, plus one for the colour bar."""
+    image = assert_drawn(png)
+    coloured = (image.max(axis=2) - image.min(axis=2) > 0.25).any(axis=0)
+    edges = np.flatnonzero(np.diff(np.r_[0, coloured.astype(int), 0]))
+    widths = edges[1::2] - edges[::2]
+    runs = int((widths > 0.02 * image.shape[1]).sum())
+    assert expected <= runs <= expected + 1, f"{png.name}: {runs} coloured column runs"
 
 
 def load(name: str) -> dict:
@@ -42,15 +71,16 @@ def run(args: list[str], cwd: Path, timeout: float = 300) -> subprocess.Complete
 
 
 @pytest.mark.parametrize("name", ["config.yaml", "demo.yaml"])
-def test_shipped_configs_are_valid(name):
-    validate(load(name), str(SCHEMA))
+def test_shipped_configs_are_valid_and_plan(name):
+    config = load(name)
+    validate(config, str(SCHEMA))
+    plan = WorkflowPlan(config)
+    assert plan.searched()
 
 
 @pytest.mark.parametrize(("change", "fragment"), [
     (lambda c: c["meshes"]["horse"].update(k=0), "0 is less than the minimum of 1"),
     (lambda c: c.update(conventions="printed"), "'printed' is not one of"),
-    (lambda c: c["methods"].update(spectral={}), "'method' is a required property"),
-    (lambda c: c["methods"].update(x={"method": "spectral"}), "'spectral' is not one of"),
     (lambda c: c["methods"].update(x={"method": 3}), "3 is not of type 'string'"),
     (lambda c: c["methods"].update(x={"method": "lbo", "mass": "full"}),
      "'mass' was unexpected"),
@@ -58,8 +88,9 @@ def test_shipped_configs_are_valid(name):
         bad={"projection": "oblique"}), "'oblique' is not one of"),
     (lambda c: c["methods"]["interpolated"].update(alpha=1.5), "1.5"),
     (lambda c: c.pop("meshes"), "'meshes' is a required property"),
+    (lambda c: c["alpha_search"].update(grid=6), "'grid' was unexpected"),
 ])
-def test_bad_config_is_refused_with_a_clear_error(change, fragment):
+def test_bad_config_is_refused_by_the_schema(change, fragment):
     config = copy.deepcopy(load("config.yaml"))
     change(config)
     with pytest.raises(WorkflowError) as info:
@@ -67,23 +98,60 @@ def test_bad_config_is_refused_with_a_clear_error(change, fragment):
     assert fragment in str(info.value)
 
 
+@pytest.mark.parametrize(("change", "fragment"), [
+    (lambda c: c["methods"].update(spectral={}),
+     "methods.spectral: 'spectral' is not a registered method; a variant must say which one"),
+    (lambda c: c["methods"].update(x={"method": "spectral"}),
+     "methods.x: 'spectral' does not name a registered method"),
+    (lambda c: c["methods"]["lbo"].update(params={"mass": "lumpy"}),
+     "methods.lbo on mesh 'horse': mass must be one of"),
+    (lambda c: c["methods"]["lbo"].update(alpha=0.3), "method 'lbo' has no α parameter"),
+    (lambda c: c["methods"]["interpolated"].update(params={"alpha": 0.2}),
+     "α given twice: methods.interpolated.params alpha=0.2"),
+    (lambda c: c["figures"]["fig1"]["panels"].append("curvature"),
+     "figures.fig1.panels: 'curvature' is not in methods"),
+    (lambda c: c["figures"]["fig1"].update(mesh="dragon"), "figures.fig1.mesh: 'dragon'"),
+    (lambda c: c["figures"]["fig2"]["panels"].append("curve:lbo"),
+     "'curve:lbo' draws the α curve of 'lbo', which has no α search on 'horse'"),
+    (lambda c: c["paper"][0].update(k=500), "paper[0]: k = 500 but meshes.horse.k = 300"),
+    (lambda c: c["paper"][0].update(method="dragon"), "paper[0]: method 'dragon' is not in"),
+    (lambda c: c["meshes"]["horse"].pop("mse_vs_k"),
+     "mse_vs_k: [400, 500] exceed meshes.horse.k = 300"),
+    (lambda c: c["gallop"].update(k=400), "gallop.k = 400 exceeds meshes.horse.k = 300"),
+    (lambda c: c["sensitivity"]["quantities"].append({"mesh": "dragon", "method": "lbo"}),
+     "mesh 'dragon' is not in meshes or sensitivity.meshes"),
+])
+def test_config_that_names_what_does_not_exist_is_refused_by_the_plan(change, fragment):
+    config = copy.deepcopy(load("config.yaml"))
+    change(config)
+    validate(config, str(SCHEMA))  # schema-valid: only the plan can tell
+    with pytest.raises(PlanError) as info:
+        WorkflowPlan(config)
+    assert fragment in str(info.value)
+    assert "\n" not in str(info.value)
+
+
 def test_method_variants_name_a_registry_method():
     config = copy.deepcopy(load("config.yaml"))
     config["methods"]["interpolated-quadric"] = {
         "method": "interpolated", "params": {"estimator": "quadric"}, "alpha": "auto"}
     validate(config, str(SCHEMA))
+    plan = WorkflowPlan(config)
+    assert plan.request("horse", "interpolated-quadric").params["estimator"] == "quadric"
+    assert plan.styles()["interpolated-quadric"]["label"].endswith("[interpolated-quadric]")
 
 
-def test_schema_knows_every_registry_method():
-    import methods
-
-    schema = yaml.safe_load(SCHEMA.read_text())
-    assert set(schema["definitions"]["registry_name"]["enum"]) == set(methods.registry())
+def test_the_plan_resolves_the_paper_conventions_once():
+    plan = WorkflowPlan(load("config.yaml"))
+    gl = plan.request("horse", "graph-laplacian")
+    assert gl.params["variant"] == "random-walk" and gl.projection == "unit-columns"
+    assert plan.request("horse", "lbo").projection == "metric"
+    assert plan.measure == "frobenius"
+    assert plan.request("armadillo", "equi-affine").alpha == 0.3  # the mesh's override
+    assert plan.request("horse", "equi-affine").alpha == "auto"
 
 
 def test_sensitivity_plan_changes_one_choice_at_a_time():
-    from shaperep.experiments import sensitivity_plan
-
     config = load("config.yaml")
     plan = sensitivity_plan(config["sensitivity"], config["paper"])
     assert len({(p["mesh"], p["method"], p["alpha"]) for p in plan}) <= 45  # bases to solve
@@ -107,6 +175,20 @@ def test_bad_configfile_fails_the_dry_run(tmp_path):
     result = run(["-n", "--configfile", "bad.yaml"], workdir)
     assert result.returncode != 0
     assert "'fifty' is not of type 'integer'" in result.stdout + result.stderr
+
+
+def test_plan_error_is_one_line_before_any_job(tmp_path):
+    workdir = workflow_copy(tmp_path)
+    bad = load("demo.yaml")
+    bad["figures"]["fig1"]["panels"].append("lbo-fast")
+    (workdir / "bad.yaml").write_text(yaml.safe_dump(bad))
+    result = run(["--cores", "1", "--configfile", "bad.yaml"], workdir)
+    output = (result.stdout + result.stderr).strip()
+    assert result.returncode != 0
+    assert output.splitlines() == ["shaperep: error: config: figures.fig1.panels: 'lbo-fast' "
+                                   "is not in methods (equi-affine, graph-laplacian, "
+                                   "interpolated, interpolated-quadric, lbo, scale-invariant)"]
+    assert not (workdir / "results").exists()
 
 
 def test_paper_reproduction_plans(tmp_path):
@@ -141,12 +223,29 @@ def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
     for _, group in curves.groupby(["mesh", "method"]):
         star = group[(group["alpha"] - group["alpha_star"]).abs() < 1e-12]
         assert (star["stage"] != "approx").any()
+    figures = workdir / "results" / "figures"
+    for fig, panels in (("fig1", 2), ("fig6", 4)):
+        assert_panels(figures / f"{fig}.png", panels)
+    for fig in ("fig3", "mse_vs_k_barbell"):
+        assert_drawn(figures / f"{fig}.png")
     for fig in ("fig1", "fig3", "fig6", "mse_vs_k_barbell"):
-        for ext in ("png", "pdf"):
-            assert (workdir / "results" / "figures" / f"{fig}.{ext}").stat().st_size > 1000
+        assert (figures / f"{fig}.pdf").read_bytes().startswith(b"%PDF")
     logs = list((workdir / "results" / "logs").rglob("*.log"))
     assert len(logs) >= 20
     assert list((workdir / "results" / "benchmarks").rglob("*.tsv"))
+    # one solve per (mesh, method, α): searched bases come from the α search itself
+    plan = WorkflowPlan(load("demo.yaml"))
+    searched = set(plan.searched())
+    fixed = {(m, meth) for m in plan.meshes for meth in plan.methods} - searched
+    bases = workdir / "results" / "bases"
+    solved = {(p.parent.name, p.stem.rsplit("_", 1)[0]) for p in bases.rglob("*.npz")}
+    assert solved == fixed | searched
+    basis_logs = list((workdir / "results" / "logs" / "bases").rglob("*.log"))
+    assert len(basis_logs) == len(fixed)  # no basis job for a searched (mesh, method)
+    for mesh, method in searched:
+        star = json.loads((workdir / "results" / "alpha" / mesh / f"{method}.alpha.json")
+                          .read_text())
+        assert star["n_evaluations"] <= 8
     sweep = run(["sensitivity", "--cores", "2", "--configfile", "config/demo.yaml"], workdir)
     assert sweep.returncode == 0, sweep.stderr[-3000:]
     sens = pd.read_csv(tables / "sensitivity.csv")
@@ -158,7 +257,7 @@ def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
                                                           values="value")
     factor = norm["unit area"] / norm["none"]
     assert factor.max() == pytest.approx(factor.min(), rel=1e-8)
-    assert (workdir / "results" / "figures" / "sensitivity.png").stat().st_size > 1000
+    assert_drawn(workdir / "results" / "figures" / "sensitivity.png")
     again = run(["-n", "--configfile", "config/demo.yaml"], workdir)
     assert again.returncode == 0
     assert "Nothing to be done" in again.stdout + again.stderr
@@ -183,8 +282,10 @@ def test_bad_mesh_fails_its_job_with_one_line_and_no_traceback(tmp_path):
     workdir = workflow_copy(tmp_path)
     (workdir / "broken.obj").write_text("v 0 0 0\nv 1 0 0\nf 1 2 7\n")
     config = load("demo.yaml")
-    config["meshes"] = {"broken": {"source": "broken.obj", "k": 10, "close_holes": False}}
+    config["meshes"] = {"broken": {"source": "broken.obj", "k": 10, "close_holes": False,
+                                  "mse_vs_k": [5, 10]}}
     config["figures"] = {}
+    config["sensitivity"] = None
     config["methods"] = {"lbo": {}}
     (workdir / "bad_mesh.yaml").write_text(yaml.safe_dump(config))
     result = run(["results/meshes/broken.npz", "--cores", "1", "--configfile",

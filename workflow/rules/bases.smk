@@ -1,5 +1,5 @@
-# Stage 2: one eigenbasis of size k_max per (mesh, method, α), reused for every k ≤ k_max.
-# Bases at the searched α* ("opt") come from the α-search rule in mse.smk.
+# Stage 2: one eigenbasis of size k_max per (mesh, method, fixed α), reused for every
+# k ≤ k_max. Bases at a searched α* ("opt") come from the α-search rule in mse.smk.
 
 
 rule basis:
@@ -18,12 +18,6 @@ rule basis:
         mem_mb=4000,
         runtime=60,
     params:
-        method=registry_of,
-        k=mesh_k,
-        alpha=tag_alpha,
-        method_params=method_params,
-        conventions=config["conventions"],
-        eps=config["eps"],
-        solver=config.get("solver"),
+        request=basis_request,
     script:
         "../scripts/basis.py"

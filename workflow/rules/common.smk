@@ -1,22 +1,21 @@
-# Helpers shared by all stages: names, wildcard constraints, file names and input functions.
+# Helpers shared by all stages: the plan (every request resolved and checked once, before any
+# job: shaperep.harness.plan), wildcard constraints, file names and input functions.
 # Config reaches jobs only through these functions and `params:`.
 
-from shaperep.experiments import sensitivity_plan
+import sys
 
-MESHES = list(config["meshes"])
-METHODS = list(config["methods"])
-GALLOP = config.get("gallop") or None
-FIGURES = config.get("figures") or {}
-# The sensitivity sweep (the `sensitivity` target): its extra meshes and method variants are
-# built by the same rules as the paper's, but only requested by the sweep.
-SENSITIVITY = config.get("sensitivity") or {}
-SENS_MESHES = SENSITIVITY.get("meshes", {})
-SENS_METHODS = SENSITIVITY.get("methods", {})
-ALL_MESHES = {**SENS_MESHES, **config["meshes"]}
-ALL_METHODS = {**SENS_METHODS, **config["methods"]}
-SENS_PLAN = (
-    sensitivity_plan(SENSITIVITY, config.get("paper", [])) if SENSITIVITY else []
-)
+from shaperep.errors import ShapeRepError
+from shaperep.harness.plan import WorkflowPlan
+
+try:
+    PLAN = WorkflowPlan(config)
+except ShapeRepError as exc:
+    sys.exit(f"shaperep: error: config: {exc}")
+
+MESHES = list(PLAN.meshes)
+METHODS = list(PLAN.methods)
+GALLOP = PLAN.gallop
+FIGURES = PLAN.figures
 
 
 def _alternatives(names):
@@ -25,70 +24,52 @@ def _alternatives(names):
 
 
 wildcard_constraints:
-    mesh=_alternatives(ALL_MESHES),
-    method=_alternatives(ALL_METHODS),
+    mesh=_alternatives(PLAN.all_meshes),
+    method=_alternatives(PLAN.all_methods),
     tag=r"none|a[0-9]\.[0-9]+",
     fig="|".join(FIGURES) or r"fig[0-9]+",
 
 
-def registry_method(key):
-    """The registry method of a `methods` entry (or a sensitivity variant): `method`, else the
-    key itself."""
-    return ALL_METHODS[key].get("method", key)
+# --------------------------------------------------------------------------- requests
 
 
-def registry_of(wildcards):
-    return registry_method(wildcards.method)
+def tag_alpha(tag):
+    return None if tag == "none" else float(tag[1:])
 
 
-def registry_map(keys=None):
-    """{method key: registry method} for ``keys`` (default: every configured key)."""
-    return {
-        key: registry_method(key) for key in (ALL_METHODS if keys is None else keys)
-    }
+def basis_request(wildcards):
+    """The request of a fixed-α basis job (the α in the file name)."""
+    return PLAN.request(
+        wildcards.mesh, wildcards.method, tag_alpha(wildcards.tag)
+    ).to_dict()
 
 
-def alpha_spec(mesh, method):
-    """α for (mesh, method): the mesh's override, else the method's (number, "auto", None)."""
-    override = config["meshes"][mesh].get("alpha", {})
-    return override.get(method, config["methods"][method].get("alpha"))
+def configured_request(wildcards):
+    """The request of (mesh, method) as configured (α fixed, searched or none)."""
+    return PLAN.request(wildcards.mesh, wildcards.method).to_dict()
 
 
-def alpha_tag(mesh, method):
-    """File-name tag of the α: none (no α), opt (α search), or a0.3000 (fixed)."""
-    spec = alpha_spec(mesh, method)
-    if spec is None:
-        return "none"
-    if spec == "auto":
-        return "opt"
-    return f"a{float(spec):.4f}"
-
-
-def basis_path(mesh, method):
-    return f"results/bases/{mesh}/{method}_{alpha_tag(mesh, method)}.npz"
-
-
-def searched():
-    """(mesh, method) pairs with an α search."""
-    return [
-        (m, meth) for m in MESHES for meth in METHODS if alpha_tag(m, meth) == "opt"
-    ]
-
-
-def mesh_k(wildcards):
-    return int(ALL_MESHES[wildcards.mesh]["k"])
-
-
-def tag_alpha(wildcards):
-    return None if wildcards.tag == "none" else float(wildcards.tag[1:])
-
-
-def method_params(wildcards):
-    return ALL_METHODS[wildcards.method].get("params", {})
+def score_ks(wildcards):
+    return PLAN.mse_vs_k(wildcards.mesh)
 
 
 def basis_of(wildcards):
-    return basis_path(wildcards.mesh, wildcards.method)
+    return PLAN.basis_path(wildcards.mesh, wildcards.method)
+
+
+def mesh_source(wildcards):
+    return PLAN.all_meshes[wildcards.mesh]["source"]
+
+
+def mesh_close_holes(wildcards):
+    return bool(PLAN.all_meshes[wildcards.mesh].get("close_holes", False))
+
+
+def mesh_components(wildcards):
+    return PLAN.all_meshes[wildcards.mesh].get("components", "refuse")
+
+
+# --------------------------------------------------------------------------- file lists
 
 
 def score_files():
@@ -97,92 +78,7 @@ def score_files():
 
 def search_files(kind):
     suffix = {"samples": "samples.csv", "alpha": "alpha.json"}[kind]
-    return [f"results/alpha/{m}/{meth}.{suffix}" for m, meth in searched()]
-
-
-def mesh_sizes():
-    return {m: int(spec["k"]) for m, spec in config["meshes"].items()}
-
-
-def gallop_bases(wildcards):
-    """Named inputs basis_0, basis_1, ... in the order of gallop.methods."""
-    return {
-        f"basis_{i}": basis_path(GALLOP["reference"], meth)
-        for i, meth in enumerate(GALLOP["methods"])
-    }
-
-
-def figure_panels(fig):
-    """Panel descriptions for a figure: file paths of its bases / α-search outputs."""
-    spec = FIGURES[fig]
-    mesh = spec["mesh"]
-    paper = {(p["mesh"], p["method"]): p for p in config.get("paper", [])}
-    panels = []
-    for item in spec["panels"]:
-        if item.startswith("curve:"):
-            # curve:A+B draws the α curves of A and B on one axes
-            curves = item.split(":", 1)[1].split("+")
-            panels.append(
-                {
-                    "kind": "curve",
-                    "method": curves[0],
-                    "curves": [
-                        {
-                            "method": method,
-                            "registry": registry_method(method),
-                            "samples": f"results/alpha/{mesh}/{method}.samples.csv",
-                            "alpha": f"results/alpha/{mesh}/{method}.alpha.json",
-                            "paper_alpha": paper.get((mesh, method), {}).get("alpha"),
-                        }
-                        for method in curves
-                    ],
-                }
-            )
-        else:
-            panels.append(
-                {
-                    "kind": "reconstruction",
-                    "method": item,
-                    "registry": registry_method(item),
-                    "basis": basis_path(mesh, item),
-                    "paper": paper.get((mesh, item), {}).get("mse"),
-                }
-            )
-    return panels
-
-
-def scale_methods(mesh):
-    """Methods drawn in any figure of ``mesh``: their errors set the mesh's colour scale, so
-    all figures of one mesh share it."""
-    drawn = [p for f in FIGURES.values() if f["mesh"] == mesh for p in f["panels"]]
-    drawn = [p for p in drawn if not p.startswith("curve:")]
-    return [m for m in METHODS if m in drawn]
-
-
-def figure_scale_methods(wildcards):
-    return registry_map(scale_methods(FIGURES[wildcards.fig]["mesh"]))
-
-
-def figure_inputs(wildcards):
-    mesh = FIGURES[wildcards.fig]["mesh"]
-    files = {"mesh": f"results/meshes/{mesh}.npz"}
-    for i, method in enumerate(scale_methods(mesh)):
-        files[f"scale{i}"] = basis_path(mesh, method)
-    for i, p in enumerate(figure_panels(wildcards.fig)):
-        if "basis" in p:
-            files[f"basis{i}"] = p["basis"]
-        for j, curve in enumerate(p.get("curves", [])):
-            files[f"samples{i}_{j}"] = curve["samples"]
-            files[f"alpha{i}_{j}"] = curve["alpha"]
-    return files
-
-
-def figure_params(wildcards):
-    return figure_panels(wildcards.fig)
-
-
-def figure_mesh_spec(wildcards):
-    return config["meshes"][FIGURES[wildcards.fig]["mesh"]]
+    return [f"results/alpha/{m}/{meth}.{suffix}" for m, meth in PLAN.searched()]
 
 
 def table_files():
@@ -202,61 +98,81 @@ def all_outputs():
     return table_files() + figure_files()
 
 
-def mesh_source(wildcards):
-    return ALL_MESHES[wildcards.mesh]["source"]
+# --------------------------------------------------------------------------- tables, figures
 
 
-def mesh_close_holes(wildcards):
-    return bool(ALL_MESHES[wildcards.mesh].get("close_holes", False))
+def mesh_sizes():
+    return {m: PLAN.k_of(m) for m in MESHES}
 
 
-def mesh_view(wildcards):
-    return ALL_MESHES[wildcards.mesh].get("view", {})
+def method_projections():
+    return {m: PLAN.projection_of(m) for m in METHODS}
+
+
+def method_styles():
+    return PLAN.styles()
+
+
+def gallop_bases(wildcards):
+    """Named inputs basis_0, basis_1, ... in the order of gallop.methods."""
+    return {
+        f"basis_{i}": PLAN.basis_path(GALLOP["reference"], meth)
+        for i, meth in enumerate(GALLOP["methods"])
+    }
+
+
+def gallop_requests():
+    if not GALLOP:
+        return {}
+    return {
+        meth: PLAN.request(GALLOP["reference"], meth).to_dict()
+        for meth in GALLOP["methods"]
+    }
+
+
+def gallop_view():
+    return PLAN.meshes[GALLOP["reference"]].get("view", {}) if GALLOP else {}
+
+
+def figure_panels(wildcards):
+    return PLAN.figure_panels(wildcards.fig)
+
+
+def figure_inputs(wildcards):
+    return PLAN.figure_inputs(wildcards.fig)
+
+
+def figure_scale_projections(wildcards):
+    return PLAN.scale_projections(wildcards.fig)
+
+
+def figure_mesh_entry(wildcards):
+    return PLAN.meshes[FIGURES[wildcards.fig]["mesh"]]
+
+
+def figure_view(wildcards):
+    return figure_mesh_entry(wildcards).get("view", {})
+
+
+def figure_k(wildcards):
+    return int(figure_mesh_entry(wildcards)["k"])
+
+
+def figure_title(wildcards):
+    return FIGURES[wildcards.fig]["title"]
 
 
 # --------------------------------------------------------------------------- sensitivity
 
 
-def sens_tag(alpha):
-    return "none" if alpha is None else f"a{float(alpha):.4f}"
-
-
-def sens_cases():
-    """Distinct (mesh, method key, α tag) bases of the sweep, in plan order."""
-    cases = [(p["mesh"], p["method"], sens_tag(p["alpha"])) for p in SENS_PLAN]
-    return list(dict.fromkeys(cases))
-
-
-def sens_score_files():
+def sens_files():
     return [
         f"results/sensitivity/scores/{m}/{meth}_{tag}.csv"
-        for m, meth, tag in sens_cases()
+        for m, meth, tag in PLAN.sweep_cases()
     ]
-
-
-def sens_projections():
-    """Projections scored for every sweep basis: the extra ones and any the sweep names."""
-    named = [p["projection"] for p in SENS_PLAN if p["projection"]]
-    return list(dict.fromkeys([*config.get("projections", []), *named]))
-
-
-def sens_normalisations():
-    return list(dict.fromkeys(["none", *(p["normalisation"] for p in SENS_PLAN)]))
 
 
 def sensitivity_outputs():
     return ["results/tables/sensitivity.csv"] + [
         f"results/figures/sensitivity.{ext}" for ext in ("png", "pdf")
     ]
-
-
-def figure_view(wildcards):
-    return config["meshes"][FIGURES[wildcards.fig]["mesh"]].get("view", {})
-
-
-def figure_k(wildcards):
-    return int(config["meshes"][FIGURES[wildcards.fig]["mesh"]]["k"])
-
-
-def figure_title(wildcards):
-    return FIGURES[wildcards.fig]["title"]

@@ -21,12 +21,13 @@ rule figure:
         mem_mb=3000,
         runtime=20,
     params:
-        panels=figure_params,
-        methods=figure_scale_methods,
+        panels=figure_panels,
+        scale_projections=figure_scale_projections,
         k=figure_k,
         view=figure_view,
         title=figure_title,
-        conventions=config["conventions"],
+        measure=PLAN.measure,
+        styles=method_styles(),
     script:
         "../scripts/figure.py"
 
@@ -51,8 +52,9 @@ rule mse_vs_k_figure:
         mem_mb=1000,
         runtime=10,
     params:
-        registry=registry_map(METHODS),
-        conventions=config["conventions"],
+        projections=method_projections(),
+        measure=PLAN.measure,
+        styles=method_styles(),
     script:
         "../scripts/mse_vs_k_figure.py"
 
@@ -79,8 +81,9 @@ rule gallop_figure:
         runtime=20,
     params:
         gallop=GALLOP,
-        registry=registry_map(GALLOP["methods"]) if GALLOP else {},
-        view=config["meshes"][GALLOP["reference"]].get("view", {}) if GALLOP else {},
-        conventions=config["conventions"],
+        projections=method_projections(),
+        view=gallop_view(),
+        measure=PLAN.measure,
+        styles=method_styles(),
     script:
         "../scripts/gallop_figure.py"

@@ -15,5 +15,6 @@ rule mesh:
     params:
         source=mesh_source,
         close_holes=mesh_close_holes,
+        components=mesh_components,
     script:
         "../scripts/mesh.py"

@@ -13,6 +13,7 @@ rule alpha_search:
         "results/logs/alpha/{mesh}/{method}.log",
     benchmark:
         "results/benchmarks/alpha/{mesh}/{method}.tsv"
+    priority: 10
     conda:
         "../envs/shaperep.yaml"
     threads: 1
@@ -20,13 +21,7 @@ rule alpha_search:
         mem_mb=4000,
         runtime=360,
     params:
-        method=registry_of,
-        k=mesh_k,
-        method_params=method_params,
-        settings=config["alpha_search"],
-        conventions=config["conventions"],
-        eps=config["eps"],
-        solver=config.get("solver"),
+        request=configured_request,
     script:
         "../scripts/alpha_search.py"
 
@@ -46,11 +41,10 @@ rule score:
         mem_mb=3000,
         runtime=30,
     params:
-        method=registry_of,
-        ks=config["mse_vs_k"],
-        projections=config.get("projections", []),
-        measures=config.get("measures", []),
-        conventions=config["conventions"],
+        request=configured_request,
+        ks=score_ks,
+        projections=PLAN.extra_projections,
+        measures=PLAN.extra_measures,
     script:
         "../scripts/score.py"
 
@@ -72,9 +66,8 @@ rule gallop:
         runtime=60,
     params:
         gallop=GALLOP,
-        registry=registry_map(GALLOP["methods"]) if GALLOP else {},
-        projections=config.get("projections", []),
-        measures=config.get("measures", []),
-        conventions=config["conventions"],
+        requests=gallop_requests(),
+        projections=PLAN.extra_projections,
+        measures=PLAN.extra_measures,
     script:
         "../scripts/gallop.py"

@@ -25,17 +25,16 @@ rule variant_score:
         mem_mb=3000,
         runtime=20,
     params:
-        method=registry_of,
-        projections=sens_projections(),
-        normalisations=sens_normalisations(),
-        conventions=config["conventions"],
+        request=basis_request,
+        projections=PLAN.sweep_projections(),
+        normalisations=PLAN.sweep_normalisations(),
     script:
         "../scripts/variant_score.py"
 
 
 rule sensitivity_table:
     input:
-        sens_score_files(),
+        sens_files(),
     output:
         report(
             "results/tables/sensitivity.csv",
@@ -51,9 +50,7 @@ rule sensitivity_table:
         mem_mb=2000,
         runtime=10,
     params:
-        plan=SENS_PLAN,
-        registry=registry_map(),
-        conventions=config["conventions"],
+        plan=PLAN.sensitivity_entries,
     script:
         "../scripts/tables.py"
 

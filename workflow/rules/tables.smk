@@ -112,8 +112,8 @@ rule paper_comparison_table:
     params:
         paper=config.get("paper", []),
         beside=config.get("beside_paper", {}),
-        registry=registry_map(METHODS),
-        conventions=config["conventions"],
-        projections=config.get("projections", []),
+        measure=PLAN.measure,
+        projections=method_projections(),
+        extra_projections=PLAN.extra_projections,
     script:
         "../scripts/tables.py"

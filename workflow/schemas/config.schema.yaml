@@ -3,9 +3,11 @@ description: shaperep workflow configuration (config/config.yaml, config/demo.ya
 type: object
 definitions:
   registry_name:
-    description: a method of the registry (methods/*.py; see `shaperep methods`)
+    description: >-
+      a method of the registry (methods/*.py, SHAPEREP_METHOD_PATH, entry points; see
+      `shaperep methods`); checked against the registry when the workflow is planned
     type: string
-    enum: [graph-laplacian, lbo, scale-invariant, interpolated, equi-affine, curvedness]
+    pattern: "^[a-z][a-z0-9-]*$"
   method_name:
     description: a key of `methods` (or of `sensitivity.methods`)
     type: string
@@ -20,7 +22,7 @@ definitions:
       alpha: {$ref: "#/definitions/alpha"}
     additionalProperties: false
   variant_entry:
-    description: a key that is not a registry name must say which registry method it runs
+    description: a sweep variant must say which registry method it runs
     allOf:
       - {$ref: "#/definitions/method_entry"}
       - {required: [method]}
@@ -28,20 +30,22 @@ definitions:
     type: object
     minProperties: 1
     propertyNames: {$ref: "#/definitions/method_name"}
-    properties:
-      graph-laplacian: {$ref: "#/definitions/method_entry"}
-      lbo: {$ref: "#/definitions/method_entry"}
-      scale-invariant: {$ref: "#/definitions/method_entry"}
-      interpolated: {$ref: "#/definitions/method_entry"}
-      equi-affine: {$ref: "#/definitions/method_entry"}
-      curvedness: {$ref: "#/definitions/method_entry"}
-    additionalProperties: {$ref: "#/definitions/variant_entry"}
+    additionalProperties: {$ref: "#/definitions/method_entry"}
   mesh_entry:
     type: object
     properties:
       source: {type: string, description: "registry name, file or procedural:NAME[:LEVEL]"}
       k: {type: integer, minimum: 1, description: "k_max: the basis size (the paper's k)"}
       close_holes: {type: boolean, default: false}
+      components:
+        type: string
+        enum: [refuse, largest]
+        description: "several connected components: refuse (default) or keep the largest"
+      mse_vs_k:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 1
+        description: this mesh's k values for mse_vs_k.csv (default the global mse_vs_k)
       alpha:
         type: object
         description: per-method α overrides for this mesh
@@ -72,9 +76,13 @@ properties:
     type: number
     exclusiveMinimum: 0
     maximum: 10
-    description: ε, curvature regularisation as a fraction of the median |K|
+    description: >-
+      ε, curvature regularisation as a fraction of the median |K|, for every method that
+      declares eps (a method's own params.eps wins)
   solver:
     type: [string, "null"]
+    enum: [sliced, arpack, dense, null]
+    description: eigen solver (null the default, sliced)
   measures:
     type: array
     items: {type: string, enum: [area, frobenius, sum-squared, relative-area]}
@@ -95,12 +103,11 @@ properties:
       one registry method may appear under several keys with different params
   alpha_search:
     type: object
+    description: >-
+      the α search (shaperep.spectral.alpha) minimises each method's own measure and
+      projection; xtol is its tolerance in α
     properties:
-      grid: {type: integer, minimum: 3}
-      xtol: {type: number, exclusiveMinimum: 0}
-      measure: {type: [string, "null"]}
-      projection: {type: [string, "null"]}
-    required: [grid, xtol]
+      xtol: {type: number, exclusiveMinimum: 0, maximum: 0.5}
     additionalProperties: false
   mse_vs_k:
     type: array
@@ -195,11 +202,11 @@ properties:
                   mesh: {type: string}
                   method: {$ref: "#/definitions/method_name"}
                   projection: {type: string, enum: [metric, area-optimal, unit-columns]}
-                  normalisation: {type: string, enum: [none, area]}
+                  normalisation: {type: string, enum: [none, area, bbox]}
                 additionalProperties: false
           required: [settings]
           additionalProperties: false
     required: [quantities, choices]
     additionalProperties: false
-required: [conventions, eps, meshes, methods, alpha_search, mse_vs_k]
+required: [conventions, meshes, methods, mse_vs_k]
 additionalProperties: false

@@ -2,19 +2,18 @@
 
 import pandas as pd
 
-from shaperep.conventions import get_conventions
-from shaperep.experiments import job_log
-from shaperep.figures import gallop_figure
-from shaperep.mesh import load_mesh
+from shaperep.geometry.sources import load_mesh
+from shaperep.harness.figures import gallop_figure
+from shaperep.harness.joblog import job_log
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):
-    gallop, conv = sm.params.gallop, get_conventions(sm.params.conventions)
+    gallop = sm.params.gallop
     close = gallop.get("close_holes", False)
-    bases = {m: (getattr(sm.input, f"basis_{i}"), conv.projection_for(sm.params.registry[m]))
+    bases = {m: (getattr(sm.input, f"basis_{i}"), sm.params.projections[m])
              for i, m in enumerate(gallop["methods"])}
     shown = {p.replace("horse_gallop_", "pose "): load_mesh(p, close_holes=close)
              for p in gallop["show"]}
     gallop_figure(pd.read_csv(sm.input.poses), gallop["reference"], shown, bases, gallop["k"],
-                  conv.measure, sm.params.view, sm.output.png, sm.output.pdf,
-                  sm.output.caption)
+                  sm.params.measure, sm.params.view, sm.output.png, sm.output.pdf,
+                  sm.output.caption, sm.params.styles)

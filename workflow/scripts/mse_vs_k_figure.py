@@ -2,15 +2,11 @@
 
 import pandas as pd
 
-from shaperep.conventions import get_conventions
-from shaperep.experiments import job_log
-from shaperep.figures import mse_vs_k_figure
+from shaperep.harness.figures import mse_vs_k_figure
+from shaperep.harness.joblog import job_log
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):
-    conv = get_conventions(sm.params.conventions)
-    table = pd.read_csv(sm.input[0])
-    projections = {m: conv.projection_for(sm.params.registry.get(m, m))
-                   for m in table["method"].unique()}
-    mse_vs_k_figure(table, sm.wildcards.mesh, conv.measure, projections, sm.output.png,
-                    sm.output.pdf, sm.output.caption)
+    mse_vs_k_figure(pd.read_csv(sm.input[0]), sm.wildcards.mesh, sm.params.measure,
+                    sm.params.projections, sm.output.png, sm.output.pdf, sm.output.caption,
+                    sm.params.styles)

@@ -2,8 +2,8 @@
 
 import pandas as pd
 
-from shaperep.experiments import job_log
-from shaperep.figures import sensitivity_figure
+from shaperep.harness.figures import sensitivity_figure
+from shaperep.harness.joblog import job_log
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):

@@ -1,7 +1,7 @@
-"""Entry point of the table rules (one function of shaperep.tables per rule)."""
+"""Entry point of the table rules (one function of shaperep.harness.tables per rule)."""
 
-from shaperep import tables
-from shaperep.experiments import job_log
+from shaperep.harness import tables
+from shaperep.harness.joblog import job_log
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):
@@ -18,9 +18,9 @@ with job_log(sm.log[0]):
     elif sm.rule == "paper_comparison_table":
         poses = sm.input.poses[0] if len(sm.input.poses) else None
         tables.paper_comparison_table(sm.input.mse, poses, list(sm.input.alpha),
-                                      sm.params.paper, sm.params.conventions,
-                                      sm.params.projections, out, beside=sm.params.beside,
-                                      registry=sm.params.registry)
+                                      sm.params.paper, sm.params.measure,
+                                      sm.params.projections, sm.params.extra_projections, out,
+                                      beside=sm.params.beside)
     elif sm.rule == "sensitivity_table":
         tables.sensitivity_table(list(sm.input), sm.params.plan, out)
     else:

@@ -25,8 +25,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from shaperep.eigen import ARPACK_TOL, start_vector
 from shaperep.errors import NumericalError
+from shaperep.spectral.arpack import ARPACK_TOL, default_shift, solve_arpack, start_vector
+from shaperep.spectral.basis import diagonal_of
 
 BAND = 36
 
@@ -133,3 +134,17 @@ def sliced_eigsh(stiffness, mass_diag, k, sigma0, *, band=BAND, overlap=None, to
     lam = np.concatenate(lams)[:k]
     psi = np.hstack(vecs)[:, :k]
     return lam, psi / sq[:, None]
+
+
+def solve_sliced(stiffness, mass, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The engine as a solver (diagonal mass; a non-diagonal one goes to the baseline)."""
+    diag = diagonal_of(mass)
+    if diag is None:
+        return solve_arpack(stiffness, mass, k)
+    try:
+        return sliced_eigsh(stiffness, diag, k, default_shift(stiffness, mass))
+    except spla.ArpackNoConvergence as exc:
+        raise NumericalError(f"ARPACK did not converge in a band: {len(exc.eigenvalues)} "
+                             "eigenpairs found") from None
+    except RuntimeError as exc:
+        raise NumericalError(f"factorisation of S − σM failed ({exc})") from None

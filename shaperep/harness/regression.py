@@ -2,39 +2,47 @@
 
 Usage (documented in docs/reproduction.md)::
 
-    python -m shaperep.regression check  tests/golden/fast.csv       # compare, print moved rows
-    python -m shaperep.regression update tests/golden/fast.csv       # regenerate after a change
-    python -m shaperep.regression check-paper results/tables/paper_comparison.csv
+    shaperep regression check  tests/golden/fast.csv     # compare, print the rows that moved
+    shaperep regression update tests/golden/fast.csv     # regenerate after an intended change
+    shaperep regression check-paper results/tables/paper_comparison.csv
                                         # a workflow run against tests/golden/paper_comparison.csv
-    python -m shaperep.regression update-paper results/tables/paper_comparison.csv
+    shaperep regression update-paper results/tables/paper_comparison.csv
 
-A case is (mesh spec, method, parameters, k); each row of the table is one (case, projection,
-measure) with the score and the k-th eigenvalue. ``mirror`` cases (real meshes) are skipped
-when no mesh mirror is configured.
+A case is (mesh, method, parameters, k): every method shipped in ``methods/`` at its declared
+``example`` parameters and at each convention bundle's parameters, on two procedural meshes and
+(with a mesh mirror) the closed horse. Each row is a score row (:mod:`shaperep.harness.rows`)
+reduced to :data:`KEY_COLUMNS` and :data:`VALUE_COLUMNS`; k is recorded only at the end of an
+eigenvalue cluster (:func:`gap_below`).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
-import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
-from shaperep.mesh import load_mesh
-from shaperep.pipeline import build_basis, scores
+from shaperep import registry
+from shaperep.geometry.sources import load_mesh
+from shaperep.harness.request import RunRequest
+from shaperep.harness.rows import score_rows
+from shaperep.harness.run import solve
 
 KEY_COLUMNS = ["mesh", "method", "params", "k", "projection", "measure"]
-VALUE_COLUMNS = ["score", "eigenvalue_k"]
+VALUE_COLUMNS = ["mse", "eigenvalue_k"]
 DEFAULT_RTOL = 1e-6
 #: The paper-comparison golden (workflow/README.md): key columns and the compared value.
-PAPER_GOLDEN = Path(__file__).resolve().parents[1] / "tests" / "golden" / "paper_comparison.csv"
+PAPER_GOLDEN = Path(__file__).resolve().parents[2] / "tests" / "golden" / "paper_comparison.csv"
 PAPER_KEY_COLUMNS = ["mesh", "method", "compares_to", "k", "quantity", "measure", "projection"]
 PAPER_VALUE_COLUMNS = ["ours"]
+#: (mesh spec, close holes, k, needs the mesh mirror)
+MESHES = (("procedural:bumpy-sphere:3", False, 30, False),
+          ("procedural:barbell:1", False, 30, False),
+          ("horse_ref", True, 100, True))
 
 
 @dataclass(frozen=True)
@@ -46,17 +54,28 @@ class Case:
     close_holes: bool = False
     needs_mirror: bool = False
 
+    @property
+    def label(self) -> str:
+        return self.mesh + (" closed" if self.close_holes else "")
 
-_PARAMS = {"interpolated": {"alpha": 0.4}, "equi-affine": {"alpha": 0.3}}
-_METHODS = ["graph-laplacian", "lbo", "scale-invariant", "interpolated", "equi-affine"]
 
-FAST_CASES: tuple[Case, ...] = (
-    *(Case("procedural:bumpy-sphere:3", m, 30, _PARAMS.get(m, {})) for m in _METHODS),
-    *(Case("procedural:barbell:1", m, 30, _PARAMS.get(m, {})) for m in _METHODS),
-    Case("procedural:barbell:1", "graph-laplacian", 30, {"variant": "random-walk"}),
-    *(Case("horse_ref", m, 100, _PARAMS.get(m, {}), close_holes=True, needs_mirror=True)
-      for m in _METHODS),
-)
+def shipped_methods() -> list[str]:
+    """Methods of the repository's ``methods/`` folder (not plug-ins from elsewhere)."""
+    return [name for name in registry.names() if registry.origin(name).startswith("methods/")]
+
+
+def cases() -> list[Case]:
+    """Every shipped method at its example parameters and at each convention bundle's."""
+    out = []
+    for mesh, close, k, mirror in MESHES:
+        for name in shipped_methods():
+            method = registry.get(name)
+            settings = [dict(method.example)]
+            for bundle in method.conventions.values():
+                settings.append({**method.example, **dict(bundle.params)})
+            for params in {json.dumps(p, sort_keys=True): p for p in settings}.values():
+                out.append(Case(mesh, name, k, params, close, mirror))
+    return out
 
 
 def gap_below(eigenvalues, k: int, rel_gap: float = 1e-6) -> int:
@@ -73,28 +92,29 @@ def gap_below(eigenvalues, k: int, rel_gap: float = 1e-6) -> int:
     raise ValueError("no spectral gap below k")
 
 
-def compute_table(cases=FAST_CASES, ks_fraction=(0.5, 1.0)) -> pd.DataFrame:
-    """Scores for every case at k and k/2, both projections, both main measures."""
+def compute_table(selected: Sequence[Case] | None = None,
+                  ks_fraction=(0.5, 1.0)) -> pd.DataFrame:
+    """Scores for every case at k and k/2 (moved below eigenvalue clusters), both main
+    projections and measures; mirror cases are skipped when no mesh mirror is set."""
     rows = []
     meshes: dict[tuple[str, bool], Any] = {}
-    for case in cases:
+    for case in cases() if selected is None else selected:
         if case.needs_mirror and not os.environ.get("SHAPEREP_MESH_DIR"):
             continue
         key = (case.mesh, case.close_holes)
         if key not in meshes:
             meshes[key] = load_mesh(case.mesh, close_holes=case.close_holes)
         mesh = meshes[key]
-        basis = build_basis(mesh, case.method, case.k + 1, case.params)
+        request = RunRequest.create(case.mesh, case.method, case.k + 1, params=case.params,
+                                    close_holes=case.close_holes)
+        basis = solve(request, mesh)
         ks = sorted({gap_below(basis.eigenvalues, round(f * case.k)) for f in ks_fraction})
-        for projection in ("metric", "area-optimal"):
-            for measure in ("area", "frobenius"):
-                for k, value in scores(mesh, basis, ks, projection, measure).items():
-                    rows.append({"mesh": case.mesh + (" closed" if case.close_holes else ""),
-                                 "method": case.method,
-                                 "params": json.dumps(case.params, sort_keys=True),
-                                 "k": k, "projection": projection, "measure": measure,
-                                 "score": value, "eigenvalue_k": basis.eigenvalues[k - 1]})
-    return pd.DataFrame(rows, columns=KEY_COLUMNS + VALUE_COLUMNS)
+        for row in score_rows(mesh, basis, ks, ["metric", "area-optimal"],
+                              ["area", "frobenius"], method=case.method,
+                              conventions=request.conventions, mesh_label=case.label):
+            rows.append({**row, "params": json.dumps(case.params, sort_keys=True)})
+    frame = pd.DataFrame(rows, columns=KEY_COLUMNS + VALUE_COLUMNS)
+    return frame.sort_values(KEY_COLUMNS[:2], kind="stable").reset_index(drop=True)
 
 
 def compare(expected: pd.DataFrame, actual: pd.DataFrame, rtol: float = DEFAULT_RTOL,
@@ -120,41 +140,40 @@ def compare(expected: pd.DataFrame, actual: pd.DataFrame, rtol: float = DEFAULT_
 
 def format_diff(diff: pd.DataFrame, key_columns: list[str] | None = None,
                 value_columns: list[str] | None = None) -> str:
-    prefixes = tuple(value_columns or ("score", "eigenvalue"))
+    prefixes = tuple(value_columns or VALUE_COLUMNS)
     columns = (key_columns or KEY_COLUMNS) + [c for c in diff.columns if c.startswith(prefixes)]
     with pd.option_context("display.width", 200, "display.max_columns", 30,
                            "display.float_format", "{:.9g}".format):
         return diff[columns].to_string(index=False)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m shaperep.regression",
-                                     description="check or regenerate a golden score table")
-    parser.add_argument("action", choices=["check", "update", "check-paper", "update-paper"])
-    parser.add_argument("table", type=Path, help="golden table (check-paper: a fresh "
-                        "results/tables/paper_comparison.csv)")
-    parser.add_argument("--rtol", type=float, default=DEFAULT_RTOL)
-    parser.add_argument("--golden", type=Path, default=PAPER_GOLDEN,
-                        help="check-paper: the golden paper comparison")
-    args = parser.parse_args(argv)
-    if args.action == "check-paper":
-        return check_paper(args.table, args.golden, args.rtol)
-    if args.action == "update-paper":
-        return update_paper(args.table, args.golden)
+def run(action: str, table: str | Path, rtol: float = DEFAULT_RTOL,
+        golden: str | Path | None = None) -> int:
+    """``shaperep regression ACTION TABLE``: 0 when the table matches, 1 when rows moved."""
+    table, golden = Path(table), Path(golden) if golden else PAPER_GOLDEN
+    if action == "check-paper":
+        return check_paper(table, golden, rtol)
+    if action == "update-paper":
+        return update_paper(table, golden)
     actual = compute_table()
-    if args.action == "update":
-        args.table.parent.mkdir(parents=True, exist_ok=True)
-        actual.to_csv(args.table, index=False, float_format="%.12g")
-        print(f"wrote {len(actual)} rows to {args.table}")
+    if action == "update":
+        table.parent.mkdir(parents=True, exist_ok=True)
+        write_csv_exact(actual, table)
+        print(f"wrote {len(actual)} rows to {table}")
         return 0
-    expected = pd.read_csv(args.table)
+    expected = pd.read_csv(table)
     expected = expected[expected["mesh"].isin(set(actual["mesh"]))]  # mirror cases may be off
-    diff = compare(expected, actual, args.rtol)
+    diff = compare(expected, actual, rtol)
     if diff.empty:
-        print(f"{len(actual)} rows match {args.table} within rtol {args.rtol:g}")
+        print(f"{len(actual)} rows match {table} within rtol {rtol:g}")
         return 0
-    print(f"{len(diff)} rows moved beyond rtol {args.rtol:g}:\n{format_diff(diff)}")
+    print(f"{len(diff)} rows moved beyond rtol {rtol:g}:\n{format_diff(diff)}")
     return 1
+
+
+def write_csv_exact(frame: pd.DataFrame, target: Path) -> None:
+    """Golden tables keep 12 significant digits (tables elsewhere: 10)."""
+    frame.to_csv(target, index=False, float_format="%.12g")
 
 
 def check_paper(table: Path, golden: Path = PAPER_GOLDEN, rtol: float = DEFAULT_RTOL) -> int:
@@ -176,6 +195,3 @@ def update_paper(table: Path, golden: Path = PAPER_GOLDEN) -> int:
     print(f"wrote {len(fresh)} rows to {golden}")
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

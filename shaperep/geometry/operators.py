@@ -16,7 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from shaperep.errors import MethodError
-from shaperep.mesh import Mesh
+from shaperep.geometry.mesh import Mesh
 
 GRAPH_VARIANTS = ("combinatorial", "random-walk", "symmetric")
 MASS_TYPES = ("voronoi", "barycentric", "full")

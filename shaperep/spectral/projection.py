@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shaperep.eigen import Eigenbasis
 from shaperep.errors import ShapeRepError
-from shaperep.mesh import Mesh
-from shaperep.operators import voronoi_areas
+from shaperep.geometry.mesh import Mesh
+from shaperep.geometry.operators import voronoi_areas
+from shaperep.spectral.basis import Eigenbasis
 
 PROJECTIONS = ("metric", "area-optimal", "unit-columns")
 DEFAULT_PROJECTION = "metric"

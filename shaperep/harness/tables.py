@@ -1,6 +1,6 @@
 """The paper's tables as pivots of the tidy score rows (see ``workflow/README.md`` for columns).
 
-Inputs are the per-job CSVs written by :mod:`shaperep.experiments`; outputs are tidy CSVs under
+Inputs are the per-job CSVs written by :mod:`shaperep.harness.jobs`; outputs are tidy CSVs under
 ``results/tables/``. No numerics beyond selecting, averaging over poses and dividing.
 """
 
@@ -13,8 +13,8 @@ from typing import Any
 
 import pandas as pd
 
-from shaperep.conventions import get_conventions
-from shaperep.experiments import write_csv
+from shaperep.errors import ShapeRepError
+from shaperep.io import write_csv
 
 COMPARISON_COLUMNS = ["mesh", "method", "compares_to", "k", "quantity", "measure",
                       "projection", "alpha", "paper", "ours", "ratio"]
@@ -23,7 +23,7 @@ COMPARISON_KEY = ["mesh", "method", "compares_to", "k", "quantity", "measure", "
 SENSITIVITY_COLUMNS = ["shape", "quantity", "choice", "setting", "value", "paper", "ratio",
                        "measure", "projection", "normalisation", "paper_setting", "mesh",
                        "method", "alpha", "k"]
-KEY = ["mesh", "n_vertices", "method", "alpha", "k", "projection", "measure", "mse", "seconds"]
+KEY = ["mesh", "n_vertices", "method", "alpha", "k", "projection", "measure", "mse"]
 
 
 def read_all(paths: Sequence[str | Path]) -> pd.DataFrame:
@@ -89,22 +89,20 @@ def poses_table(gallop_path: str | Path, out: str | Path) -> pd.DataFrame:
 
 def paper_comparison_table(mse_path: str | Path, poses_path: str | Path | None,
                            alpha_paths: Sequence[str | Path], paper: Sequence[Mapping[str, Any]],
-                           conventions: str, extra_projections: Sequence[str],
-                           out: str | Path, beside: Mapping[str, str] | None = None,
-                           registry: Mapping[str, str] | None = None) -> pd.DataFrame:
+                           measure: str, projections: Mapping[str, str],
+                           extra_projections: Sequence[str], out: str | Path,
+                           beside: Mapping[str, str] | None = None) -> pd.DataFrame:
     """Every number the paper reports (MSE, α*) beside ours and the ratio ours / paper.
 
-    MSE rows use the convention's measure; the convention's projection comes first, then the
-    extra projections (e.g. area-optimal) so the better-posed value sits beside the paper's.
+    MSE rows are in ``measure`` (the convention's); each method's own projection
+    (``projections``: method key → projection) comes first, then the extra projections (e.g.
+    area-optimal) so the better-posed value sits beside the paper's.
 
     ``beside``: {method key: paper method}, e.g. ``{curvedness: interpolated}``: for every
     paper row of the paper method, the same rows for that method are added *beside* it (method
     = the key, ``compares_to`` = the paper's method, ``paper`` = the paper's number for its
-    method). ``compares_to`` is the paper's method on every row. ``registry``: method key →
-    registry method (for the convention's projection; default: the key).
+    method). ``compares_to`` is the paper's method on every row.
     """
-    conv = get_conventions(conventions)
-    registry = dict(registry or {})
     beside = dict(beside or {})
     scores = pd.read_csv(mse_path)
     if poses_path is not None:
@@ -121,21 +119,24 @@ def paper_comparison_table(mse_path: str | Path, poses_path: str | Path | None,
             if method != printed and not ((scores["mesh"] == mesh)
                                           & (scores["method"] == method)).any():
                 continue  # a method beside the paper that this mesh (e.g. gallop) lacks
-            own = conv.projection_for(registry.get(method, method))
+            own = projections[method]
             for projection in dict.fromkeys([own, *extra_projections]):
                 hit = scores[(scores["mesh"] == mesh) & (scores["method"] == method)
                              & (scores["k"] == k) & (scores["projection"] == projection)
-                             & (scores["measure"] == conv.measure)]
-                ours = float(hit["mse"].iloc[0]) if len(hit) else float("nan")
-                alpha = hit["alpha"].iloc[0] if len(hit) else None
+                             & (scores["measure"] == measure)]
+                if hit.empty:
+                    raise ShapeRepError(f"paper_comparison: no score for {mesh} {method} "
+                                        f"k={k} {projection} {measure}")
+                ours = float(hit["mse"].iloc[0])
+                alpha = hit["alpha"].iloc[0]
                 rows.append({"mesh": mesh, "method": method, "compares_to": printed, "k": k,
-                             "quantity": "mse", "measure": conv.measure,
+                             "quantity": "mse", "measure": measure,
                              "projection": projection, "alpha": alpha, "paper": entry["mse"],
                              "ours": ours, "ratio": ours / entry["mse"]})
             if entry.get("alpha") is not None and (mesh, method) in stars:
                 ours = float(stars[(mesh, method)])
                 rows.append({"mesh": mesh, "method": method, "compares_to": printed, "k": k,
-                             "quantity": "alpha_star", "measure": conv.measure,
+                             "quantity": "alpha_star", "measure": measure,
                              "projection": own, "alpha": ours, "paper": entry["alpha"],
                              "ours": ours, "ratio": ours / entry["alpha"] if entry["alpha"]
                              else float("nan")})
@@ -147,7 +148,7 @@ def paper_comparison_table(mse_path: str | Path, poses_path: str | Path | None,
 def sensitivity_table(score_paths: Sequence[str | Path], plan: Sequence[Mapping[str, Any]],
                       out: str | Path) -> pd.DataFrame:
     """One row per (shape, quantity, choice, setting) of the sweep (``plan``: entries of
-    :func:`shaperep.experiments.sensitivity_plan`): the value in the conventions' measure at
+    :func:`shaperep.harness.sensitivity.sensitivity_plan`): the value in the conventions' measure at
     the shape's k, the paper's value of the quantity and ratio = value / paper.
 
     ``projection`` is the setting's, else the conventions' projection of the quantity's method

@@ -30,26 +30,28 @@ import pandas as pd
 from matplotlib import colors as mcolors
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from shaperep.eigen import Eigenbasis
+from shaperep.geometry.mesh import Mesh
 from shaperep.io import atomic_path, write_text
-from shaperep.mesh import Mesh
-from shaperep.projection import Projector
+from shaperep.spectral.basis import Eigenbasis
+from shaperep.spectral.projection import Projector
 
 CMAP = "inferno_r"
 LIGHT = np.array([0.4, 0.8, 0.45])
-METHOD_COLOURS = {"graph-laplacian": "tab:gray", "lbo": "tab:blue",
-                  "scale-invariant": "tab:green", "interpolated": "tab:red",
-                  "equi-affine": "tab:purple", "curvedness": "tab:orange"}
-METHOD_LABELS = {"graph-laplacian": "graph Laplacian", "lbo": "LBO (regular)",
-                 "scale-invariant": "scale invariant", "interpolated": "optimal interpolated",
-                 "equi-affine": "equi-affine interpolated",
-                 "curvedness": "curvedness (κ1²+κ2²)/2"}
 STYLE = {"font.size": 9, "axes.titlesize": 9, "figure.dpi": 100, "savefig.dpi": 150}
 DEFAULT_VIEW = {"elev": 15.0, "azim": -60.0, "vertical_axis": "z"}
 
 
-def _label(method: str) -> str:
-    return METHOD_LABELS.get(method, method)
+Styles = Mapping[str, Mapping[str, str]]
+"""Method key → ``{"label": ..., "colour": ...}`` (from each method's declaration; see
+:meth:`shaperep.harness.plan.WorkflowPlan.styles`)."""
+
+
+def _label(styles: Styles, method: str) -> str:
+    return styles.get(method, {}).get("label", method)
+
+
+def _colour(styles: Styles, method: str) -> str:
+    return styles.get(method, {}).get("colour", "k")
 
 
 def draw_mesh(ax, vertices: np.ndarray, faces: np.ndarray, values: np.ndarray,
@@ -93,26 +95,27 @@ def save(fig, png: str | Path, pdf: str | Path, caption: str | None = None) -> N
         width = max(60, int(fig.get_figwidth() * 16))
         fig.text(0.5, 0.0, textwrap.fill(caption, width), ha="center", va="top", fontsize=7)
     with atomic_path(png) as tmp:
-        fig.savefig(tmp, bbox_inches="tight")
+        fig.savefig(tmp, format="png", bbox_inches="tight")
     with atomic_path(pdf) as tmp:
-        fig.savefig(tmp, bbox_inches="tight", metadata={"CreationDate": None})
+        fig.savefig(tmp, format="pdf", bbox_inches="tight", metadata={"CreationDate": None})
     plt.close(fig)
 
 
 def _curve(ax, samples: pd.DataFrame, star: Mapping[str, Any], paper_alpha: float | None,
-           method: str) -> str:
+           method: str, styles: Styles) -> str:
     """One method's α curve on ``ax``: approximate (Rayleigh–Ritz) samples as a thin line,
     exact solves as markers, α* (ours) as a star and dashed line, the paper's α* dotted."""
     samples = samples.sort_values("alpha", kind="stable")
-    colour = METHOD_COLOURS.get(method, "k")
+    colour = _colour(styles, method)
+    label = _label(styles, method)
     stage = samples["stage"] if "stage" in samples else pd.Series("grid", index=samples.index)
     exact, approx = samples[stage != "approx"], samples[stage == "approx"]
     if len(approx):
         # the curve: approximate samples and exact ones together, in α order
         ax.plot(samples["alpha"], samples["mse"], "-", lw=0.8, color=colour, alpha=0.8)
-        ax.plot(exact["alpha"], exact["mse"], "o", ms=4, color=colour, label=_label(method))
+        ax.plot(exact["alpha"], exact["mse"], "o", ms=4, color=colour, label=label)
     else:
-        ax.plot(exact["alpha"], exact["mse"], "o-", ms=3, color=colour, label=_label(method))
+        ax.plot(exact["alpha"], exact["mse"], "o-", ms=3, color=colour, label=label)
     ax.axvline(star["alpha"], color=colour, ls="--", lw=1)
     ax.plot([star["alpha"]], [star["mse"]], "*", ms=12, color=colour, mec="k", mew=0.4,
             label=f"α* = {star['alpha']:.3f} (ours)")
@@ -123,7 +126,7 @@ def _curve(ax, samples: pd.DataFrame, star: Mapping[str, Any], paper_alpha: floa
     ax.set_ylabel(f"error ({star['measure']}, k = {star['k']})")
     ax.set_xlim(0, 1)
     ax.grid(alpha=0.3)
-    text = (f"{_label(method)}: α* = {star['alpha']:.3f} with {star['measure']} = "
+    text = (f"{label}: α* = {star['alpha']:.3f} with {star['measure']} = "
             f"{star['mse']:.4g} ({len(exact)} exact solves")
     text += f", {len(approx)} approximate samples)" if len(approx) else ")"
     if paper_alpha is not None:
@@ -146,7 +149,7 @@ def error_scale(mesh: Mesh, bases: Sequence[tuple[str | Path, str]], k: int) -> 
 def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: int,
                           measure: str, view: Mapping[str, Any] | None, title: str,
                           png: str | Path, pdf: str | Path, caption_out: str | Path,
-                          vmax: float | None = None) -> str:
+                          styles: Styles, vmax: float | None = None) -> str:
     """Panels: ``{"kind": "reconstruction", "method", "basis", "projection", "paper"}`` or
     ``{"kind": "curve", "curves": [{"method", "samples", "alpha", "paper_alpha"}, ...]}``
     (file paths; several curves share one axes). Approximate samples (stage ``approx``) are
@@ -175,8 +178,8 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
             draw_mesh(ax, r.reconstructed, mesh.faces, r.vertex_error, norm, view)
             alpha = basis.info.get("params", {}).get("alpha")
             a_text = "" if alpha is None else f", α = {alpha:.3f}"
-            ax.set_title(f"{_label(p['method'])}{a_text}\n{measure} = {value:.4g}", pad=-4)
-            text = f"{_label(p['method'])}{a_text} ({p['projection']} projection): " \
+            ax.set_title(f"{_label(styles, p['method'])}{a_text}\n{measure} = {value:.4g}", pad=-4)
+            text = f"{_label(styles, p['method'])}{a_text} ({p['projection']} projection): " \
                    f"{measure} = {value:.4g}"
             if p.get("paper") is not None:
                 text += f" (paper {p['paper']:g})"
@@ -187,10 +190,10 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
             for c in curves:
                 samples = pd.read_csv(c["samples"])
                 star = json.loads(Path(c["alpha"]).read_text())
-                parts.append(_curve(ax, samples, star, c.get("paper_alpha"), c["method"]))
+                parts.append(_curve(ax, samples, star, c.get("paper_alpha"), c["method"], styles))
             ax.legend(fontsize=6 if len(curves) > 1 else 7)
             ax.set_box_aspect(0.9)
-            names = " and ".join(_label(c["method"]) for c in curves)
+            names = " and ".join(_label(styles, c["method"]) for c in curves)
             ax.set_title(textwrap.fill(f"{names}: error vs α", 40))
     fig.subplots_adjust(wspace=0.45)
     if recon:
@@ -206,7 +209,7 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
 
 def mse_vs_k_figure(table: pd.DataFrame, mesh: str, measure: str,
                     projections: Mapping[str, str], png: str | Path, pdf: str | Path,
-                    caption_out: str | Path) -> str:
+                    caption_out: str | Path, styles: Styles) -> str:
     """Error vs k for one shape, one line per method (``projections``: method → projection)."""
     plt.rcParams.update(STYLE)
     fig, ax = plt.subplots(figsize=(5, 3.6))
@@ -217,10 +220,11 @@ def mse_vs_k_figure(table: pd.DataFrame, mesh: str, measure: str,
         rows = rows.sort_values("k")
         if rows.empty:
             continue
-        ax.plot(rows["k"], rows["mse"], "o-", ms=3, color=METHOD_COLOURS.get(method),
-                label=_label(method))
+        ax.plot(rows["k"], rows["mse"], "o-", ms=3, color=_colour(styles, method),
+                label=_label(styles, method))
         last = rows.iloc[-1]
-        parts.append(f"{_label(method)} {measure} = {last['mse']:.4g} at k = {int(last['k'])}")
+        parts.append(f"{_label(styles, method)} {measure} = {last['mse']:.4g} at "
+                     f"k = {int(last['k'])}")
     ax.set_xlabel("k (basis size)")
     ax.set_ylabel(f"reconstruction error ({measure})")
     ax.set_yscale("log")
@@ -236,7 +240,7 @@ def mse_vs_k_figure(table: pd.DataFrame, mesh: str, measure: str,
 def gallop_figure(poses: pd.DataFrame, reference: str, pose_meshes: Mapping[str, Mesh],
                   bases: Mapping[str, tuple[str, str]], k: int, measure: str,
                   view: Mapping[str, Any] | None, png: str | Path, pdf: str | Path,
-                  caption_out: str | Path) -> str:
+                  caption_out: str | Path, styles: Styles) -> str:
     """Top rows: the shown poses reconstructed per method; bottom: per-pose error per method.
 
     ``bases``: method → (basis path, projection); ``pose_meshes``: the poses to draw.
@@ -257,7 +261,7 @@ def gallop_figure(poses: pd.DataFrame, reference: str, pose_meshes: Mapping[str,
             draw_mesh(ax, r.reconstructed, mesh.faces, r.vertex_error, norm, view)
             ax.set_title(f"{name}\n{measure} = {r.measure(measure, mesh):.3g}", pad=-4)
             if col == 0:
-                ax.text2D(-0.05, 0.5, _label(m), rotation=90, transform=ax.transAxes,
+                ax.text2D(-0.05, 0.5, _label(styles, m), rotation=90, transform=ax.transAxes,
                           ha="right", va="center", fontsize=10)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=CMAP)
     cbar = fig.colorbar(sm, ax=fig.axes, shrink=0.5, pad=0.02)
@@ -270,10 +274,10 @@ def gallop_figure(poses: pd.DataFrame, reference: str, pose_meshes: Mapping[str,
         avg = poses[(poses["method"] == m) & (poses["measure"] == measure)
                     & (poses["projection"] == proj) & (poses["pose"] == "average")]
         ax.plot(range(1, len(rows) + 1), rows["mse"], "o-", ms=3,
-                color=METHOD_COLOURS.get(m), label=_label(m))
+                color=_colour(styles, m), label=_label(styles, m))
         mean = float(avg["mse"].iloc[0])
-        ax.axhline(mean, color=METHOD_COLOURS.get(m), ls=":", lw=1)
-        parts.append(f"{_label(m)} average {measure} = {mean:.4g} "
+        ax.axhline(mean, color=_colour(styles, m), ls=":", lw=1)
+        parts.append(f"{_label(styles, m)} average {measure} = {mean:.4g} "
                      f"(range {rows['mse'].min():.4g}–{rows['mse'].max():.4g})")
     ax.set_xlabel("gallop pose")
     ax.set_ylabel(f"error ({measure})")
@@ -310,8 +314,6 @@ def sensitivity_figure(table: pd.DataFrame, png: str | Path, pdf: str | Path,
                              squeeze=False)
     parts = []
     markers = ["o", "s", "^", "D", "v", "P"]
-    short = {"graph-laplacian": "GL", "lbo": "LBO", "scale-invariant": "SI",
-             "interpolated": "int"}
     for ax, choice in zip(axes.flat, choices, strict=False):
         rows = table[table["choice"] == choice]
         settings = list(dict.fromkeys(rows["setting"]))
@@ -324,12 +326,7 @@ def sensitivity_figure(table: pd.DataFrame, png: str | Path, pdf: str | Path,
                 i = settings.index(r["setting"])
                 ax.plot([x], [r["ratio"]], markers[i % len(markers)], ms=5,
                         color=colours[shape], mfc=colours[shape] if i == 0 else "white")
-        labels = []
-        for shape, quantity in quantities:
-            name = quantity
-            for long, abbreviation in short.items():
-                name = name.replace(long, abbreviation)
-            labels.append(f"{shape} {name}")
+        labels = [f"{shape} {quantity}" for shape, quantity in quantities]
         ax.set_xticks(range(len(quantities)), labels, rotation=60, ha="right", fontsize=6)
         ax.set_xlim(-0.6, len(quantities) - 0.4)
         ax.axhline(1.0, color="k", lw=0.8, ls=":")

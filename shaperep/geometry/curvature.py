@@ -15,8 +15,9 @@ import igl
 import numpy as np
 
 from shaperep.errors import MethodError
-from shaperep.mesh import Mesh, boundary_loops
-from shaperep.operators import face_frames, voronoi_areas
+from shaperep.geometry.mesh import Mesh
+from shaperep.geometry.operators import face_frames, voronoi_areas
+from shaperep.geometry.repairs import boundary_loops
 
 GAUSSIAN_ESTIMATORS = ("angle-defect", "quadric")
 DEFAULT_EPS = 1e-2
@@ -73,8 +74,11 @@ def gaussian_curvature(mesh: Mesh, estimator: str = "angle-defect",
                       f"got {estimator!r}")
 
 
-def regularised_abs(values: np.ndarray, eps: float = DEFAULT_EPS) -> np.ndarray:
+def regularised_abs(values: np.ndarray, eps: float = DEFAULT_EPS,
+                    what: str = "Gaussian curvature") -> np.ndarray:
     """|x| + ε·median|x|: a positive weight; ε = 0 is allowed only where no value is zero.
+
+    ``what`` names the quantity in messages (e.g. ``"curvedness"``).
 
     Where more than half the values are zero (mostly flat meshes, e.g. a cube) the median is 0
     and would give no floor at all; the floor is then ε·mean|x| (with a warning). Values that
@@ -85,20 +89,20 @@ def regularised_abs(values: np.ndarray, eps: float = DEFAULT_EPS) -> np.ndarray:
     magnitude = np.abs(np.asarray(values, dtype=np.float64))
     if not np.all(np.isfinite(magnitude)):
         raise MethodError(f"{int((~np.isfinite(magnitude)).sum())} vertices have non-finite "
-                          "curvature")
+                          f"{what}")
     if not np.any(magnitude > 0):
-        raise MethodError("Gaussian curvature is zero at every vertex (flat or developable "
-                          "surface): the |K|-weighted metric is degenerate; use lbo")
+        raise MethodError(f"{what} is zero at every vertex (flat or developable surface): "
+                          f"a metric weighted by it is degenerate; use lbo")
     reference = float(np.median(magnitude))
     if reference == 0 and eps > 0:
         reference = float(magnitude.mean())
-        warnings.warn(f"median |K| is 0 ({int((magnitude == 0).sum())} of {magnitude.size} "
-                      f"vertices are flat): ε is taken relative to the mean |K| instead",
+        warnings.warn(f"median |{what}| is 0 ({int((magnitude == 0).sum())} of "
+                      f"{magnitude.size} vertices): ε is taken relative to the mean instead",
                       CurvatureWarning, stacklevel=2)
     weight = magnitude + eps * reference
     if not np.all(weight > 0):
         raise MethodError(
-            f"{int((weight <= 0).sum())} vertices have zero curvature weight (K = 0 on flat "
+            f"{int((weight <= 0).sum())} vertices have zero {what} weight (zero on flat "
             f"regions with ε = {eps}): the mass matrix would be singular; use ε > 0"
         )
     return weight

@@ -1,0 +1,92 @@
+"""Topology helpers and repairs: unreferenced vertices, components, boundary loops, holes."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.csgraph as csgraph
+
+from shaperep.errors import MeshError
+from shaperep.geometry.mesh import Mesh
+
+
+def drop_unreferenced(vertices: np.ndarray, faces: np.ndarray):
+    used = np.zeros(vertices.shape[0], dtype=bool)
+    used[faces.ravel()] = True
+    if used.all():
+        return vertices, faces, 0
+    new_index = np.cumsum(used) - 1
+    return vertices[used], new_index[faces], int((~used).sum())
+
+
+def undirected_edges(faces: np.ndarray) -> np.ndarray:
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    return np.sort(edges, axis=1)
+
+
+def edge_face_counts(faces: np.ndarray) -> np.ndarray:
+    _, counts = np.unique(undirected_edges(faces), axis=0, return_counts=True)
+    return counts
+
+
+def face_components(faces: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of faces through shared vertices; labels per face."""
+    n = int(faces.max()) + 1
+    m = faces.shape[0]
+    rows = np.repeat(np.arange(m), 3)
+    incidence = sp.csr_matrix((np.ones(3 * m), (rows, faces.ravel())), shape=(m, n))
+    graph = sp.bmat([[None, incidence], [incidence.T, None]])
+    _, labels = csgraph.connected_components(graph, directed=False)
+    face_labels = labels[:m]
+    _, face_labels = np.unique(face_labels, return_inverse=True)
+    return int(face_labels.max()) + 1, face_labels
+
+
+# --------------------------------------------------------------------------- boundary, holes
+
+
+def boundary_loops(faces: np.ndarray) -> list[np.ndarray]:
+    """Every boundary loop as an array of vertex indices, ordered along the faces' orientation.
+
+    The directed boundary edges (a → b) of a consistently oriented mesh chain into loops.
+    """
+    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    undirected = np.sort(directed, axis=1)
+    _, inverse, counts = np.unique(undirected, axis=0, return_inverse=True, return_counts=True)
+    boundary = directed[counts[inverse.ravel()] == 1]
+    successor = {int(a): int(b) for a, b in boundary}
+    loops: list[np.ndarray] = []
+    seen: set[int] = set()
+    for start in sorted(successor):
+        if start in seen:
+            continue
+        loop = [start]
+        seen.add(start)
+        nxt = successor[start]
+        while nxt != start:
+            if nxt in seen or nxt not in successor:
+                raise MeshError("boundary edges do not form simple loops")
+            loop.append(nxt)
+            seen.add(nxt)
+            nxt = successor[nxt]
+        loops.append(np.array(loop, dtype=np.int64))
+    return loops
+
+
+def fill_holes(mesh: Mesh) -> Mesh:
+    """Fill every boundary loop with a fan of triangles from its first vertex (no new vertices).
+
+    A loop of L edges gets L − 2 triangles, oriented to match the mesh. On the Sumner horse
+    (two loops of 16 and 3 edges) this adds 15 faces: 16843 → 16858, the paper's face count.
+    """
+    loops = boundary_loops(mesh.faces)
+    if not loops:
+        return mesh
+    fans = []
+    for loop in loops:
+        # Boundary edges run a → b in the faces; the filling must use b → a, i.e. reversed loop.
+        rev = loop[::-1]
+        fans.extend([rev[0], rev[i], rev[i + 1]] for i in range(1, len(rev) - 1))
+    faces = np.vstack([mesh.faces, np.array(fans, dtype=np.int64)])
+    note = f"closed {len(loops)} holes with {len(fans)} fan triangles"
+    return Mesh(mesh.vertices, faces, mesh.name, mesh.source, (*mesh.notes, note))

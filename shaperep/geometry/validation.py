@@ -1,0 +1,169 @@
+"""Validation of raw mesh arrays: every malformed input becomes a one-line error, or a
+documented repair with a :class:`MeshWarning`.
+
+=============================  ===============================================================
+input                          result
+=============================  ===============================================================
+no vertices or no faces        error
+NaN or inf coordinates         error
+face index out of range        error
+repeated index in a face       error (degenerate face)
+duplicate faces                error
+duplicate (coincident) verts   error (after dropping unreferenced ones)
+zero-area faces                error (relative area below ``1e-12`` of the mean)
+needle faces                   error (longest edge² / (2·area) above ``1e7``)
+non-manifold edge or vertex    error
+several components             error, or keep the largest with ``components="largest"``
+unreferenced vertices          dropped, with a warning
+inconsistent orientation       re-oriented face by face (``igl.bfs_orient``), with a warning
+non-orientable (Möbius)        error
+open boundary                  accepted: natural (Neumann) boundary; ``close_holes`` fills it
+=============================  ===============================================================
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import igl
+import numpy as np
+
+from shaperep.errors import MeshError
+from shaperep.geometry.repairs import drop_unreferenced, edge_face_counts, face_components
+
+COMPONENT_POLICIES = ("refuse", "largest")
+DEGENERATE_AREA_FRACTION = 1e-12
+NEEDLE_RATIO = 1e7  # longest edge² / (2·area) ≈ 1 / (relative height); real meshes stay < 1e3
+
+
+class MeshWarning(UserWarning):
+    """A mesh was accepted after a documented repair (e.g. unreferenced vertices dropped)."""
+
+
+def validate(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    *,
+    label: str = "mesh",
+    components: str = "refuse",
+) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Check and, where documented, repair raw arrays; return (vertices, faces, notes).
+
+    Raises :class:`MeshError` naming ``label`` for every invalid input; emits
+    :class:`MeshWarning` for repairs (the notes list them too).
+    """
+    if components not in COMPONENT_POLICIES:
+        raise MeshError(f"components must be one of {COMPONENT_POLICIES}, got {components!r}")
+    vertices = np.asarray(vertices, dtype=np.float64)
+    faces = np.asarray(faces)
+    notes: list[str] = []
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or vertices.shape[0] == 0:
+        raise MeshError(f"{label}: no vertices (need an n×3 array, got {vertices.shape})")
+    if faces.ndim != 2 or faces.shape[1] != 3 or faces.shape[0] == 0:
+        raise MeshError(f"{label}: no triangles (need an m×3 array, got {faces.shape})")
+    bad = ~np.isfinite(vertices).all(axis=1)
+    if bad.any():
+        raise MeshError(
+            f"{label}: {int(bad.sum())} vertices have NaN or infinite coordinates "
+            f"(first: vertex {int(np.flatnonzero(bad)[0])})"
+        )
+    faces = faces.astype(np.int64)
+    n = vertices.shape[0]
+    out_of_range = (faces < 0) | (faces >= n)
+    if out_of_range.any():
+        f = int(np.flatnonzero(out_of_range.any(axis=1))[0])
+        raise MeshError(
+            f"{label}: face {f} has vertex index {int(faces[f][out_of_range[f]][0])} "
+            f"outside [0, {n - 1}] ({int(out_of_range.any(axis=1).sum())} such faces)"
+        )
+    repeated = (faces[:, 0] == faces[:, 1]) | (faces[:, 1] == faces[:, 2]) | (
+        faces[:, 0] == faces[:, 2]
+    )
+    if repeated.any():
+        raise MeshError(
+            f"{label}: {int(repeated.sum())} degenerate faces repeat a vertex "
+            f"(first: face {int(np.flatnonzero(repeated)[0])})"
+        )
+    _, first, counts = np.unique(np.sort(faces, axis=1), axis=0, return_index=True,
+                                 return_counts=True)
+    if (counts > 1).any():
+        raise MeshError(
+            f"{label}: {int((counts > 1).sum())} faces appear more than once "
+            f"(first: face {int(first[counts > 1][0])})"
+        )
+
+    vertices, faces, dropped = drop_unreferenced(vertices, faces)
+    if dropped:
+        notes.append(f"dropped {dropped} unreferenced vertices")
+
+    _, first_of, counts = np.unique(vertices, axis=0, return_inverse=True,
+                                    return_counts=True)
+    first_of = first_of.ravel()
+    if (counts > 1).any():
+        dup = np.flatnonzero(counts[first_of] > 1)
+        twin = dup[first_of[dup] == first_of[dup[0]]]
+        raise MeshError(
+            f"{label}: {len(dup) - int((counts > 1).sum())} duplicate vertices (same coordinates "
+            f"as another vertex; first: vertices {int(twin[0])} and {int(twin[1])}); merge "
+            "duplicate vertices first (the mesh would have cracks along them)"
+        )
+
+    areas = 0.5 * igl.doublearea(vertices, faces)
+    tiny = areas <= DEGENERATE_AREA_FRACTION * max(float(areas.mean()), np.finfo(float).tiny)
+    if tiny.any():
+        raise MeshError(
+            f"{label}: {int(tiny.sum())} faces have zero area "
+            f"(first: face {int(np.flatnonzero(tiny)[0])}); remove degenerate triangles first"
+        )
+
+    corners = vertices[faces]
+    longest = np.max([((corners[:, i] - corners[:, (i + 1) % 3]) ** 2).sum(axis=1)
+                      for i in range(3)], axis=0)
+    needle = longest > NEEDLE_RATIO * 2.0 * areas
+    if needle.any():
+        raise MeshError(
+            f"{label}: {int(needle.sum())} needle faces (longest edge² / area above "
+            f"{NEEDLE_RATIO:.0e}; first: face {int(np.flatnonzero(needle)[0])}): the cotangent "
+            "Laplacian would be too ill-conditioned to solve; remesh or collapse them first"
+        )
+
+    edge_faces = edge_face_counts(faces)
+    if (edge_faces > 2).any():
+        raise MeshError(
+            f"{label}: {int((edge_faces > 2).sum())} non-manifold edges "
+            "(shared by more than two faces)"
+        )
+    if not igl.is_vertex_manifold(faces).all():
+        count = int((~igl.is_vertex_manifold(faces).astype(bool)).sum())
+        raise MeshError(f"{label}: {count} non-manifold vertices (bow-tie configurations)")
+
+    n_comp, labels = face_components(faces)
+    if n_comp > 1:
+        sizes = np.bincount(labels)
+        if components == "refuse":
+            raise MeshError(
+                f"{label}: {n_comp} connected components (face counts "
+                f"{', '.join(str(s) for s in sorted(sizes, reverse=True)[:5])}); spectral bases "
+                "are per component: split the mesh or keep the largest (components='largest')"
+            )
+        faces = faces[labels == np.argmax(sizes)]
+        vertices, faces, dropped = drop_unreferenced(vertices, faces)
+        notes.append(f"kept the largest of {n_comp} components ({dropped} vertices dropped)")
+
+    oriented, _ = igl.bfs_orient(faces)
+    flipped = int((np.asarray(oriented) != faces).any(axis=1).sum())
+    if flipped:
+        # bfs_orient makes each component consistent with its first face; report the minority.
+        flipped = min(flipped, faces.shape[0] - flipped)
+        faces = np.asarray(oriented, dtype=np.int64)
+        notes.append(f"re-oriented {flipped} faces to a consistent orientation")
+    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    if len(np.unique(directed, axis=0)) != len(directed):
+        raise MeshError(
+            f"{label}: not orientable (a Möbius-like strip: no consistent choice of face "
+            "orientation exists), so no consistent normals or curvature signs"
+        )
+
+    for note in notes:
+        warnings.warn(f"{label}: {note}", MeshWarning, stacklevel=3)
+    return vertices, faces, tuple(notes)

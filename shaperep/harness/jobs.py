@@ -1,0 +1,130 @@
+"""The workflow's jobs: prepare a mesh, solve a basis, search α, score, reconstruct the gallop.
+
+Each function is one job (``workflow/scripts/*.py`` only unpack ``snakemake`` and call it). A
+job receives its :class:`~shaperep.harness.request.RunRequest` as a dict (resolved once by
+:mod:`shaperep.harness.plan` when the workflow is planned), does its numerics through
+:mod:`shaperep.harness.run`, and writes its outputs atomically as tidy CSV/JSON/NPZ.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from shaperep.geometry.mesh import Mesh
+from shaperep.geometry.sources import load_mesh
+from shaperep.harness.joblog import log
+from shaperep.harness.request import RunRequest
+from shaperep.harness.rows import SCORE_COLUMNS, score_rows
+from shaperep.harness.run import execute, solve
+from shaperep.io import write_csv, write_text
+from shaperep.spectral.alpha import AlphaSample
+from shaperep.spectral.basis import Eigenbasis
+
+SAMPLE_COLUMNS = ["mesh", "method", "k", "measure", "projection", "alpha", "mse", "stage",
+                  "order"]
+
+
+def prepare_mesh(source: str, out: str | Path, name: str, close_holes: bool = False,
+                 components: str = "refuse") -> Mesh:
+    """Load and validate ``source`` once; store it for later jobs (:meth:`Mesh.save`)."""
+    mesh = load_mesh(source, close_holes=close_holes, components=components)
+    mesh = Mesh(mesh.vertices, mesh.faces, name, source, mesh.notes)
+    mesh.save(out)
+    log.info("%s (%s): %d V, %d F%s", name, source, mesh.n_vertices, mesh.n_faces,
+             "".join(f"; {note}" for note in mesh.notes))
+    return mesh
+
+
+def basis_job(request: Mapping[str, Any], mesh_path: str | Path, out: str | Path) -> Eigenbasis:
+    """One eigenbasis of size k (the mesh's k_max) at a fixed α; every k' ≤ k is served from
+    its prefix."""
+    r = RunRequest.from_dict(request)
+    mesh = Mesh.load(mesh_path)
+    log.info("%s %s k=%d params=%s (%s, %d threads)", mesh.name, r.method, r.k,
+             r.params_at(), r.solver, r.threads)
+    basis = solve(r, mesh)
+    basis.save(out)
+    log.info("solved in %.1f s (%s), residual %.1e", basis.seconds, basis.solver,
+             basis.residual)
+    return basis
+
+
+def alpha_search_job(request: Mapping[str, Any], mesh_path: str | Path,
+                     samples_out: str | Path, alpha_out: str | Path,
+                     basis_out: str | Path) -> float:
+    """Search α ∈ [0, 1] minimising the request's error at k (as ``shaperep mse --alpha
+    auto``); write every sample, α* (JSON) and the search's own exact basis at α*."""
+    r = RunRequest.from_dict(request)
+    mesh = Mesh.load(mesh_path)
+    start = time.perf_counter()
+
+    def progress(sample: AlphaSample) -> None:
+        log.info("%-6s α = %.4f  %s = %.6g  (%.1f s)", sample.stage, sample.alpha, r.measure,
+                 sample.mse, time.perf_counter() - start)
+
+    result = execute(r, mesh, progress)
+    found = result.search
+    result.basis.save(basis_out)
+    frame = pd.DataFrame([{"mesh": r.mesh_label or mesh.name, "method": r.label, "k": r.k,
+                           "measure": r.measure, "projection": r.projection, "alpha": s.alpha,
+                           "mse": s.mse, "stage": s.stage, "order": i}
+                          for i, s in enumerate(found.samples)], columns=SAMPLE_COLUMNS)
+    write_csv(frame, samples_out)
+    write_text(alpha_out, json.dumps({
+        "mesh": r.mesh_label or mesh.name, "method": r.label, "k": r.k, "alpha": found.alpha,
+        "mse": found.mse, "measure": r.measure, "projection": r.projection,
+        "engine": found.engine, "n_evaluations": found.n_solves, "n_approx": found.n_approx,
+        "seconds": result.seconds}, indent=2) + "\n")
+    log.info("α* = %.4f (%s = %.6g) after %d exact and %d approximate evaluations (%s), "
+             "%.1f s", found.alpha, r.measure, found.mse, found.n_solves, found.n_approx,
+             found.engine, result.seconds)
+    return found.alpha
+
+
+def score_job(request: Mapping[str, Any], mesh_path: str | Path, basis_path: str | Path,
+              ks: Iterable[int], projections: Sequence[str], measures: Sequence[str],
+              out: str | Path) -> pd.DataFrame:
+    """Score rows of one cached basis for every k in ``ks`` and the basis's own k, in the
+    request's projection and measure and the extra ones."""
+    r = RunRequest.from_dict(request)
+    mesh = Mesh.load(mesh_path)
+    basis = Eigenbasis.load(basis_path)
+    rows = score_rows(mesh, basis, [*ks, r.k], list(dict.fromkeys([r.projection, *projections])),
+                      list(dict.fromkeys([r.measure, *measures])), method=r.label,
+                      conventions=r.conventions, mesh_label=r.mesh_label or None)
+    frame = pd.DataFrame(rows, columns=SCORE_COLUMNS)
+    write_csv(frame, out)
+    log.info("%s %s: %d rows", r.mesh_label, r.label, len(frame))
+    return frame
+
+
+def gallop_job(bases: Mapping[str, str], requests: Mapping[str, Mapping[str, Any]],
+               poses: Sequence[str], close_holes: bool, k: int, projections: Sequence[str],
+               measures: Sequence[str], out: str | Path) -> pd.DataFrame:
+    """Reconstruct every pose with the one basis per method computed on the reference pose.
+
+    The poses share the reference's connectivity; only the vertex positions change, so the
+    basis (and its mass) stays fixed while the signal X is each pose's coordinates.
+    ``bases`` and ``requests``: method key → basis path / the reference's request.
+    """
+    rows = []
+    loaded = {key: Eigenbasis.load(path) for key, path in bases.items()}
+    for pose in poses:
+        mesh = load_mesh(pose, close_holes=close_holes)
+        for key, basis in loaded.items():
+            r = RunRequest.from_dict(requests[key])
+            for row in score_rows(mesh, basis, [k],
+                                  list(dict.fromkeys([r.projection, *projections])),
+                                  list(dict.fromkeys([r.measure, *measures])), method=key,
+                                  conventions=r.conventions):
+                rows.append({"pose": pose, **row})
+        log.info("pose %s done", pose)
+    frame = pd.DataFrame(rows, columns=["pose", *SCORE_COLUMNS])
+    write_csv(frame, out)
+    return frame

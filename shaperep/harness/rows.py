@@ -1,0 +1,73 @@
+"""Score rows: the one tidy row format of every score the harness reports.
+
+The CLI's ``--json``, the workflow's tables and the regression tables are all made of rows
+built by :func:`score_rows`, with the columns of :data:`SCORE_COLUMNS` (documented in
+``workflow/README.md``, "Score rows"): key columns first, then measures, then provenance.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+from collections.abc import Iterable, Sequence
+from functools import cache
+from importlib.metadata import PackageNotFoundError, version
+from typing import Any
+
+import numpy as np
+
+from shaperep.geometry.mesh import Mesh
+from shaperep.spectral.basis import Eigenbasis
+from shaperep.spectral.projection import Projector
+
+KEY_COLUMNS = ["mesh", "n_vertices", "method", "alpha", "k", "projection", "measure"]
+VALUE_COLUMNS = ["mse", "eigenvalue_k"]
+PROVENANCE_COLUMNS = ["n_params", "seconds", "conventions", "solver", "residual", "params",
+                      "shaperep", "numpy", "scipy", "libigl", "python", "platform"]
+SCORE_COLUMNS = KEY_COLUMNS + VALUE_COLUMNS + PROVENANCE_COLUMNS
+
+
+@cache
+def provenance() -> dict[str, str]:
+    """Versions of shaperep, numpy, scipy, libigl and Python, and the platform."""
+    import scipy
+
+    def dist(name: str) -> str:
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return ""
+
+    return {"shaperep": dist("shaperep"), "numpy": np.__version__, "scipy": scipy.__version__,
+            "libigl": dist("libigl"), "python": platform.python_version(),
+            "platform": platform.platform(terse=True)}
+
+
+def score_rows(mesh: Mesh, basis: Eigenbasis, ks: Iterable[int], projections: Sequence[str],
+               measures: Sequence[str], *, method: str, conventions: str,
+               mesh_label: str | None = None) -> list[dict[str, Any]]:
+    """Rows for every (projection, k, measure) from one basis; ks outside [1, basis.k] are
+    an error of the caller (the plan checks them before any job).
+
+    ``method`` is the method's label (a workflow key or the registry name); parameters,
+    α, ``n_params`` and seconds come from the basis's provenance (``basis.info``).
+    """
+    params = dict(basis.info.get("params", {}))
+    seconds = float(basis.info.get("alpha_search_seconds", basis.seconds))
+    common = {"n_params": int(basis.info.get("n_params", 0)), "seconds": seconds,
+              "conventions": conventions, "solver": basis.solver, "residual": basis.residual,
+              "params": json.dumps(params, sort_keys=True), **provenance()}
+    rows = []
+    for projection in projections:
+        projector = Projector(mesh, basis, projection)
+        for k in sorted({int(k) for k in ks}):
+            recon = projector.reconstruct(k)
+            for measure in measures:
+                rows.append({
+                    "mesh": mesh_label or mesh.name, "n_vertices": mesh.n_vertices,
+                    "method": method, "alpha": params.get("alpha"), "k": k,
+                    "projection": projection, "measure": measure,
+                    "mse": recon.measure(measure, mesh, projector.areas),
+                    "eigenvalue_k": float(basis.eigenvalues[k - 1]), **common,
+                })
+    return rows

@@ -1,0 +1,120 @@
+"""Carrying out a :class:`~shaperep.harness.request.RunRequest`: mesh → operator → basis →
+projection → score. The CLI, the workflow's jobs and the Python API (``import shaperep``) all
+go through :func:`execute` (or its parts, :func:`load` and :func:`solve`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from shaperep import registry
+from shaperep.errors import ShapeRepError
+from shaperep.geometry.mesh import Mesh
+from shaperep.geometry.sources import load_mesh
+from shaperep.harness.request import RunRequest
+from shaperep.harness.rows import score_rows
+from shaperep.spectral.alpha import AlphaSample, AlphaSearchResult, search_alpha
+from shaperep.spectral.basis import Eigenbasis
+from shaperep.spectral.eigen import solve_eigenbasis
+from shaperep.spectral.projection import Projector
+
+
+def load(request: RunRequest) -> Mesh:
+    """The request's mesh, read, validated and prepared (holes, normalisation, components)."""
+    return load_mesh(request.mesh, close_holes=request.close_holes,
+                     normalisation=request.normalise, components=request.components)
+
+
+def check_k(mesh: Mesh, k: int) -> None:
+    if k > mesh.n_vertices:
+        raise ShapeRepError(f"{mesh.source or mesh.name}: k = {k} is larger than the mesh's "
+                            f"{mesh.n_vertices} vertices")
+
+
+def _provenance(request: RunRequest, mesh: Mesh, alpha: float | None) -> dict[str, Any]:
+    return {"mesh": mesh.name, "n_vertices": mesh.n_vertices, "method": request.method,
+            "params": request.params_at(alpha), "conventions": request.conventions}
+
+
+def operator_at(request: RunRequest, mesh: Mesh) -> Callable[[float | None], tuple]:
+    """``build(α) -> (stiffness, mass)`` of the request's method on ``mesh``."""
+    method = registry.get(request.method)
+
+    def build(alpha: float | None = None):
+        return method.build(mesh, **request.params_at(alpha))
+
+    return build
+
+
+def solve(request: RunRequest, mesh: Mesh, k: int | None = None,
+          alpha: float | None = None) -> Eigenbasis:
+    """The basis of size k (default: the request's) at a fixed α (default: the request's)."""
+    k = request.k if k is None else k
+    check_k(mesh, k)
+    if alpha is None and request.searches_alpha:
+        raise ShapeRepError("solve() needs a fixed α; use execute() to search for it")
+    stiffness, mass = operator_at(request, mesh)(alpha)
+    basis = solve_eigenbasis(stiffness, mass, k, request.solver, request.threads)
+    return basis.with_info(**_provenance(request, mesh, alpha))
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """What one request produced: the mesh, the basis of size k, and the α search (if any)."""
+
+    request: RunRequest
+    mesh: Mesh
+    basis: Eigenbasis
+    search: AlphaSearchResult | None
+    seconds: float
+
+    @property
+    def alpha(self) -> float | None:
+        return self.basis.info.get("params", {}).get("alpha")
+
+    @property
+    def mse(self) -> float:
+        """The error at the request's k in its measure and projection."""
+        return Projector(self.mesh, self.basis, self.request.projection).error(
+            self.request.k, self.request.measure)
+
+    def rows(self, ks: Iterable[int] | None = None, projections: Sequence[str] = (),
+             measures: Sequence[str] = ()) -> list[dict[str, Any]]:
+        """Score rows (:mod:`shaperep.harness.rows`): the request's projection and measure
+        first, then the extra ones, for every k in ``ks`` (default: the request's k)."""
+        r = self.request
+        return score_rows(self.mesh, self.basis, ks or [r.k],
+                          list(dict.fromkeys([r.projection, *projections])),
+                          list(dict.fromkeys([r.measure, *measures])), method=r.label,
+                          conventions=r.conventions, mesh_label=r.mesh_label or None)
+
+
+def execute(request: RunRequest, mesh: Mesh | None = None,
+            progress: Callable[[AlphaSample], None] | None = None) -> RunResult:
+    """Load (unless ``mesh`` is given), search α if asked, solve, and return the result.
+
+    With ``alpha="auto"`` the basis is the α search's own winning exact basis (never solved
+    twice); its ``info`` records ``alpha_search_seconds``.
+    """
+    mesh = load(request) if mesh is None else mesh
+    check_k(mesh, request.k)
+    start = time.perf_counter()
+    if not request.searches_alpha:
+        basis = solve(request, mesh)
+        return RunResult(request, mesh, basis, None, time.perf_counter() - start)
+    build = operator_at(request, mesh)
+
+    def solve_at(stiffness, mass, k):
+        return solve_eigenbasis(stiffness, mass, k, request.solver, request.threads)
+
+    found = search_alpha(mesh, build, request.k, projection=request.projection,
+                         measure=request.measure, solve=solve_at, xtol=request.xtol,
+                         progress=progress)
+    seconds = time.perf_counter() - start
+    basis = found.basis.with_info(**_provenance(request, mesh, found.alpha),
+                                  alpha_search_seconds=seconds, alpha_engine=found.engine,
+                                  alpha_solves=found.n_solves)
+    return RunResult(request, mesh, basis, found, seconds)

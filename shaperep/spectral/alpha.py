@@ -1,0 +1,252 @@
+"""The α search: the α ∈ [0, 1] that minimises the k-term reconstruction error, and its basis.
+
+:func:`search_alpha` takes the operator as a callable ``build(α) -> (stiffness, mass)`` and the
+solver as ``solve(stiffness, mass, k) -> Eigenbasis``, so it knows nothing of methods. It
+returns α*, its error, every sample and the **exact basis at α*** (so no caller solves it
+again). α* is always the best *exactly evaluated* α.
+
+Two engines, chosen by problem size (:func:`worth_subspace`):
+
+``subspace`` (meshes above the dense limit with n > 4k; at most 5 + :data:`MAX_REFINE` = 8
+exact solves):
+
+1. exact solves at α ∈ :data:`ANCHORS` = {0, ¼, ½, ¾, 1} (stage ``grid``): an exact bracket;
+2. approximate samples (stage ``approx``, :class:`~shaperep.spectral.reduced.ReducedModel`:
+   Rayleigh–Ritz in the span of the two exact bases around each α) on a 21-point grid over
+   [0, 1] (for the curve) and an 11-point grid inside the bracket, then Brent on that
+   approximation;
+3. an exact solve at the approximate minimiser (stage ``refine``), a local approximate curve
+   on ±:data:`LOCAL` around it, and a move to its minimiser while that moves by more than
+   xtol/2 (at most :data:`MAX_REFINE` times).
+
+Exact bases are solved with k + a margin (:func:`extended_k`) so the subspace also holds the
+pairs just above the truncation index that cross it as α moves; the basis returned is the
+winner's first k pairs.
+
+``exact`` (small problems): :data:`EXACT_GRID` equispaced exact samples, then Brent inside the
+bracket of the best one to ``xtol``.
+
+When the mass diagonal is log-affine in α (``interpolated``; checked at α = ½ against the
+built operator), M_α is formed from M_0 and M_1 without rebuilding the operator; a stiffness
+that changes with α (``equi-affine``) is projected per sample.
+
+Near its minimum the exact error(α) is not smooth on the 0.01 scale (eigenvalues cross the
+truncation index k), so α* is only as well defined as that curve (docs/performance.md).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.optimize import minimize_scalar
+
+from shaperep.geometry.mesh import Mesh
+from shaperep.spectral.basis import Eigenbasis, diagonal_of
+from shaperep.spectral.projection import Projector
+from shaperep.spectral.reduced import ReducedModel
+
+Build = Callable[[float], tuple[sp.csr_matrix, sp.csr_matrix]]
+Solve = Callable[[sp.spmatrix, sp.spmatrix, int], Eigenbasis]
+
+DEFAULT_XTOL = 5e-3
+EXACT_GRID = 6
+ANCHORS = (0.0, 0.25, 0.5, 0.75, 1.0)
+APPROX_GRID = 21
+BRACKET_GRID = 11
+LOCAL = 0.02
+LOCAL_STEP = 0.005
+MAX_REFINE = 3
+
+
+@dataclass(frozen=True)
+class AlphaSample:
+    """One evaluated α: its error and how it was obtained (``grid``/``refine``: an exact
+    solve; ``approx``: a Rayleigh–Ritz sample)."""
+
+    alpha: float
+    mse: float
+    stage: str
+
+
+@dataclass(frozen=True, eq=False)
+class AlphaSearchResult:
+    """α*, its exact error, every sample in evaluation order, the engine used, and the exact
+    basis of size k at α*."""
+
+    alpha: float
+    mse: float
+    samples: tuple[AlphaSample, ...]
+    engine: str
+    basis: Eigenbasis
+
+    @property
+    def n_solves(self) -> int:
+        return sum(s.stage != "approx" for s in self.samples)
+
+    @property
+    def n_approx(self) -> int:
+        return sum(s.stage == "approx" for s in self.samples)
+
+
+def extended_k(k: int, n: int) -> int:
+    """Pairs solved per exact basis of the subspace search: k plus a margin, so the subspace
+    also holds the pairs just above the truncation index that cross it as α moves."""
+    return int(min(k + max(10, k // 10), n - 2))
+
+
+def worth_subspace(n_vertices: int, k: int, dense_limit: int = 600) -> bool:
+    """Whether the subspace search pays: not for dense-size problems or k close to n."""
+    return n_vertices > dense_limit and n_vertices > 4 * k
+
+
+def search_alpha(mesh: Mesh, build: Build, k: int, *, projection: str, measure: str,
+                 solve: Solve, xtol: float = DEFAULT_XTOL,
+                 progress: Callable[[AlphaSample], None] | None = None) -> AlphaSearchResult:
+    """Minimise the k-term error of ``measure`` (``projection``) over α ∈ [0, 1].
+
+    ``build(α)`` gives (stiffness, mass) of the method at α; ``solve(S, M, k)`` an exact
+    basis. ``progress`` is called with every sample as it is evaluated.
+    """
+    if worth_subspace(mesh.n_vertices, k):
+        return _SubspaceSearch(mesh, build, k, projection, measure, solve, xtol,
+                               progress).run()
+    return _exact_search(mesh, build, k, projection, measure, solve, xtol, progress)
+
+
+def _exact_search(mesh, build, k, projection, measure, solve, xtol, progress):
+    samples: list[AlphaSample] = []
+    memo: dict[float, float] = {}
+    best: list = [None, np.inf]  # basis, error
+
+    def run(alpha: float, stage: str) -> float:
+        key = round(float(alpha), 12)
+        if key not in memo:
+            basis = solve(*build(key), k)
+            memo[key] = Projector(mesh, basis, projection).error(k, measure)
+            if memo[key] < best[1]:
+                best[:] = [(key, basis), memo[key]]
+            sample = AlphaSample(key, memo[key], stage)
+            samples.append(sample)
+            if progress is not None:
+                progress(sample)
+        return memo[key]
+
+    alphas = np.linspace(0.0, 1.0, EXACT_GRID)
+    values = [run(a, "grid") for a in alphas]
+    i = int(np.argmin(values))
+    bracket = (alphas[max(i - 1, 0)], alphas[min(i + 1, len(alphas) - 1)])
+    minimize_scalar(lambda a: run(a, "refine"), bounds=bracket, method="bounded",
+                    options={"xatol": xtol})
+    (alpha, basis), mse = best
+    return AlphaSearchResult(alpha, mse, tuple(samples), "exact", basis)
+
+
+class _SubspaceSearch:
+    """State of one subspace search (see the module docstring)."""
+
+    def __init__(self, mesh, build, k, projection, measure, solve, xtol, progress):
+        self.mesh, self.build, self.k = mesh, build, k
+        self.projection, self.measure, self.solve = projection, measure, solve
+        self.xtol, self.progress = xtol, progress
+        self.k_ext = extended_k(k, mesh.n_vertices)
+        self.samples: list[AlphaSample] = []
+        self.exact: dict[float, tuple[Eigenbasis, float]] = {}
+        self.approx: dict[tuple, float] = {}
+        self.models: dict[tuple[float, ...], ReducedModel] = {}
+        s0, m0 = build(0.0)
+        s1, m1 = build(1.0)
+        self.s0 = s0
+        self.fixed_stiffness = (s0 - s1).count_nonzero() == 0
+        self.d0, self.d1 = diagonal_of(m0), diagonal_of(m1)
+        self.log_affine = False
+        if self.d0 is not None and self.d1 is not None and np.all(self.d0 > 0) \
+                and np.all(self.d1 > 0):
+            d_half = diagonal_of(build(0.5)[1])
+            self.log_affine = d_half is not None and np.allclose(
+                d_half, np.sqrt(self.d0 * self.d1), rtol=1e-10, atol=0)
+
+    def record(self, alpha: float, mse: float, stage: str) -> None:
+        sample = AlphaSample(alpha, mse, stage)
+        self.samples.append(sample)
+        if self.progress is not None:
+            self.progress(sample)
+
+    def solve_exact(self, alpha: float, stage: str) -> float:
+        alpha = round(float(alpha), 12)
+        if alpha not in self.exact:
+            basis = self.solve(*self.build(alpha), self.k_ext)
+            mse = Projector(self.mesh, basis, self.projection).error(self.k, self.measure)
+            self.exact[alpha] = (basis, mse)
+            self.record(alpha, mse, stage)
+        return self.exact[alpha][1]
+
+    def model(self, anchors: tuple[float, ...]) -> ReducedModel:
+        if anchors not in self.models:
+            u, _ = np.linalg.qr(np.hstack([self.exact[a][0].eigenvectors for a in anchors]))
+            if len(self.models) >= 3:
+                self.models.pop(next(iter(self.models)))
+            self.models[anchors] = ReducedModel(self.mesh, u, self.k, self.projection,
+                                                self.measure,
+                                                self.s0 if self.fixed_stiffness else None)
+        return self.models[anchors]
+
+    def operators_at(self, alpha: float):
+        if self.log_affine:
+            return self.d0 * (self.d1 / self.d0) ** alpha, None
+        stiffness, mass = self.build(alpha)
+        diag = diagonal_of(mass)
+        return (mass if diag is None else diag), (None if self.fixed_stiffness else stiffness)
+
+    def bracketing(self, alpha: float) -> tuple[float, ...]:
+        """The exact α's just below and above ``alpha`` (their bases span the RR subspace)."""
+        below = [a for a in self.exact if a <= alpha]
+        above = [a for a in self.exact if a >= alpha]
+        pair = {max(below) if below else min(above), min(above) if above else max(below)}
+        return tuple(sorted(pair))
+
+    def evaluate_approx(self, alpha: float) -> float:
+        alpha = round(float(min(max(alpha, 0.0), 1.0)), 12)
+        if alpha in self.exact:
+            return self.exact[alpha][1]
+        key = (alpha, self.bracketing(alpha))
+        if key not in self.approx:
+            self.approx[key] = self.model(key[1]).error(*self.operators_at(alpha))
+            self.record(alpha, self.approx[key], "approx")
+        return self.approx[key]
+
+    def run(self) -> AlphaSearchResult:
+        # 1. exact coarse grid: brackets the minimum with exact values
+        for a in ANCHORS:
+            self.solve_exact(a, "grid")
+        best = min(ANCHORS, key=lambda a: self.exact[a][1])
+        i = ANCHORS.index(best)
+        low, high = ANCHORS[max(i - 1, 0)], ANCHORS[min(i + 1, len(ANCHORS) - 1)]
+        # 2. the whole curve approximately (for the figure), finer inside the bracket, then
+        #    Brent on the approximation
+        for a in np.linspace(0.0, 1.0, APPROX_GRID):
+            self.evaluate_approx(a)
+        grid = np.linspace(low, high, BRACKET_GRID)
+        values = [self.evaluate_approx(a) for a in grid]
+        j = int(np.argmin(values))
+        found = minimize_scalar(self.evaluate_approx,
+                                bounds=(grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]),
+                                method="bounded", options={"xatol": self.xtol / 2})
+        alpha = min([(float(found.fun), float(found.x)), (values[j], float(grid[j]))])[1]
+        # 3. exact solves at the approximate minimiser, re-approximated around each new exact
+        #    basis, until the minimiser stops moving
+        for _ in range(MAX_REFINE):
+            self.solve_exact(alpha, "refine")
+            centre = round(float(alpha), 12)
+            local = centre + np.arange(-LOCAL, LOCAL + 1e-12, LOCAL_STEP)
+            local = local[(local >= 0.0) & (local <= 1.0)]
+            values = [self.evaluate_approx(a) for a in local]
+            new = round(float(local[int(np.argmin(values))]), 12)
+            if abs(new - centre) <= self.xtol / 2 or new in self.exact:
+                break
+            alpha = new
+        winner, (basis, mse) = min(self.exact.items(), key=lambda item: item[1][1])
+        return AlphaSearchResult(winner, mse, tuple(self.samples), "subspace",
+                                 basis.prefix(self.k))

@@ -1,0 +1,49 @@
+"""The reference solvers: dense LAPACK and ARPACK shift-invert with SuperLU (the baseline), plus
+the settings every engine shares (seeded start vector, ARPACK tolerance, default shift).
+
+The baseline is what a user would write: ``scipy.sparse.linalg.eigsh(S, k, M, sigma=σ,
+which="LM")`` with a small negative σ, started from a fixed seeded vector so runs are
+deterministic.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from shaperep.errors import NumericalError
+
+ARPACK_TOL = 1e-12
+SEED = 20120101
+
+
+def start_vector(n: int) -> np.ndarray:
+    """The fixed start vector (n,) of every ARPACK run (seed :data:`SEED`)."""
+    return np.random.default_rng(SEED).standard_normal(n)
+
+
+def default_shift(stiffness: sp.spmatrix, mass: sp.spmatrix) -> float:
+    """A small negative shift σ = −1e-6 · mean(diag S / diag M), far below λ₁ yet safe."""
+    ratio = stiffness.diagonal() / mass.diagonal()
+    return -1e-6 * float(np.mean(ratio))
+
+
+def solve_dense(stiffness, mass, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """All-dense LAPACK (``scipy.linalg.eigh`` subset): small problems only."""
+    lam, phi = scipy.linalg.eigh(stiffness.toarray(), mass.toarray(), subset_by_index=[0, k - 1])
+    return lam, phi
+
+
+def solve_arpack(stiffness, mass, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Baseline: ARPACK shift-invert with SuperLU, fixed start vector."""
+    sigma = default_shift(stiffness, mass)
+    try:
+        return spla.eigsh(sp.csc_matrix(stiffness), k, M=sp.csc_matrix(mass), sigma=sigma,
+                          which="LM", v0=start_vector(stiffness.shape[0]), tol=ARPACK_TOL)
+    except spla.ArpackNoConvergence as exc:
+        raise NumericalError(f"ARPACK did not converge: {len(exc.eigenvalues)} of {k} "
+                             "eigenpairs found") from None
+    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+        raise NumericalError(f"factorisation of S − σM failed ({exc})") from None

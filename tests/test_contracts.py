@@ -1,0 +1,199 @@
+"""Contract tests over every registered method: the operator's promises, the basis, and each
+method's declared properties (:class:`shaperep.method.Property`), checked against the maths.
+
+No method is named here: the parametrisation is the registry, and what is checked for a
+method follows from what it declares.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from shapes import equi_affine_map, folded_pair
+
+from shaperep import registry
+from shaperep.errors import MethodError
+from shaperep.geometry.mesh import Mesh
+from shaperep.geometry.procedural import icosphere
+from shaperep.method import PROPERTY_KINDS
+from shaperep.spectral.eigen import solve_eigenbasis
+from shaperep.spectral.projection import Projector
+
+NAMES = registry.names()
+PROPERTIES = [(name, p) for name in NAMES for p in registry.get(name).properties]
+
+
+def _ids(cases):
+    return [f"{name}:{p.describe()}" for name, p in cases]
+
+
+def _example(name: str, **override) -> dict:
+    return {**registry.get(name).example, **override}
+
+
+def _rel(a, b) -> float:
+    a, b = sp.csr_matrix(a), sp.csr_matrix(b)
+    return abs(a - b).max() / abs(b).max()
+
+
+def _basis(name: str, mesh: Mesh, k: int, **params):
+    return solve_eigenbasis(*registry.get(name).build(mesh, **params), k)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_declarations_are_complete(name):
+    method = registry.get(name)
+    assert method.description and "\n" not in method.description
+    assert method.display_label and method.display_colour
+    assert all(p.kind in PROPERTY_KINDS for p in method.properties)
+    assert method.as_dict()["name"] == name
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_stiffness_is_symmetric_psd_and_mass_spd(name, sphere2):
+    """Dense spectra of the 162-vertex sphere: S ⪰ 0 and M ≻ 0 (not just symmetry)."""
+    stiffness, mass = registry.get(name).build(sphere2, **_example(name))
+    n = sphere2.n_vertices
+    assert stiffness.shape == mass.shape == (n, n)
+    assert np.isfinite(stiffness.data).all() and np.isfinite(mass.data).all()
+    assert abs(stiffness - stiffness.T).max() <= 1e-12 * abs(stiffness).max()
+    assert abs(mass - mass.T).max() <= 1e-12 * abs(mass).max()
+    s_eig = np.linalg.eigvalsh(stiffness.toarray())
+    # round-off of a dense symmetric eigensolver: a few ulps of the largest eigenvalue
+    assert s_eig.min() >= -1e-10 * s_eig.max()
+    assert np.linalg.eigvalsh(mass.toarray()).min() > 0
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_sparse_basis_is_mass_orthonormal_ascending_and_accurate(name, sphere3):
+    """642 vertices: the sparse (default) solver path."""
+    stiffness, mass = registry.get(name).build(sphere3, **_example(name))
+    basis = solve_eigenbasis(stiffness, mass, 40)
+    assert basis.solver != "dense"
+    gram = basis.eigenvectors.T @ (mass @ basis.eigenvectors)
+    assert np.abs(gram - np.eye(40)).max() < 1e-10
+    assert np.all(np.diff(basis.eigenvalues) >= -1e-12 * basis.eigenvalues[-1])
+    assert abs(basis.eigenvalues[0]) < 1e-8 * basis.eigenvalues[-1]  # the constant null mode
+    assert basis.residual < 1e-8
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_full_basis_reconstructs_exactly(name, sphere2):
+    """k = n: every projection reproduces the coordinates (error at round-off)."""
+    n = sphere2.n_vertices
+    basis = _basis(name, sphere2, n, **_example(name))
+    for projection in ("metric", "area-optimal"):
+        error = Projector(sphere2, basis, projection).error(n, "area")
+        assert error < 1e-20 * sphere2.total_area() ** 2
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_rigid_motion_leaves_the_score_unchanged(name, sphere3):
+    rng = np.random.default_rng(3)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    moved = sphere3.with_vertices(sphere3.vertices @ q.T + np.array([5.0, -2.0, 1.0]))
+    a, b = _basis(name, sphere3, 30, **_example(name)), _basis(name, moved, 30, **_example(name))
+    np.testing.assert_allclose(b.eigenvalues[1:], a.eigenvalues[1:], rtol=1e-8)
+    for projection in ("metric", "area-optimal"):
+        ea = Projector(sphere3, a, projection).error(30, "area")
+        eb = Projector(moved, b, projection).error(30, "area")
+        assert eb == pytest.approx(ea, rel=1e-6)
+
+
+@pytest.mark.parametrize("beta", [1e-12, 1e-6, 1e6, 1e12])
+@pytest.mark.parametrize("name", NAMES)
+def test_area_scores_follow_the_beta4_law(name, beta, sphere3):
+    """Every operator is scale-equivariant, so the span of the basis does not depend on the
+    units: ∫|S−Ŝ|² da scales exactly as β⁴ (sparse path, 642 vertices) from 1e-12 to 1e12."""
+    scaled = sphere3.with_vertices(sphere3.vertices * beta)
+    a, b = _basis(name, sphere3, 30, **_example(name)), _basis(name, scaled, 30, **_example(name))
+    assert b.solver == a.solver != "dense"
+    ea = Projector(sphere3, a, "metric").error(30, "area")
+    eb = Projector(scaled, b, "metric").error(30, "area")
+    assert eb / ea == pytest.approx(beta**4, rel=1e-7)
+
+
+# --------------------------------------------------------------------------- declared properties
+
+
+def _check_equals(name, prop, mesh):
+    s, m = registry.get(name).build(mesh, **prop.params)
+    s_other, m_other = registry.get(prop.other).build(mesh)
+    assert _rel(s, s_other) < 1e-12 and _rel(m, m_other) < 1e-12
+
+
+def _check_scale_invariant(name, prop, mesh):
+    params = _example(name, **prop.params)
+    for beta in (3.7, 1e-3):
+        scaled = mesh.with_vertices(mesh.vertices * beta)
+        a, b = _basis(name, mesh, 30, **params), _basis(name, scaled, 30, **params)
+        np.testing.assert_allclose(b.eigenvalues[1:], a.eigenvalues[1:], rtol=1e-8)
+        ea = Projector(mesh, a).error(30, "relative-area")
+        eb = Projector(scaled, b).error(30, "relative-area")
+        assert eb == pytest.approx(ea, rel=1e-8)
+
+
+def _check_intrinsic(name, prop, _mesh):
+    sheet, folded = folded_pair()
+    params = _example(name, **prop.params)
+    s, m = registry.get(name).build(sheet, **params)
+    s_f, m_f = registry.get(name).build(folded, **params)
+    # an exact isometry: operators agree to round-off of the edge lengths
+    assert _rel(s_f, s) < 1e-10 and _rel(m_f, m) < 1e-10
+
+
+def _affine_change(name, params, level):
+    v, f = icosphere(level)  # convex: where the equi-affine metric is defined without |II|
+    sphere = Mesh(v, f)
+    mapped = sphere.with_vertices(v @ equi_affine_map().T)
+    a, b = _basis(name, sphere, 20, **params), _basis(name, mapped, 20, **params)
+    return float(np.abs(b.eigenvalues[1:] / a.eigenvalues[1:] - 1).max())
+
+
+def _check_affine_invariant(name, prop, _mesh):
+    params = _example(name, **prop.params)
+    coarse, fine = _affine_change(name, params, 2), _affine_change(name, params, 3)
+    # invariance holds for the continuous metric; the discrete spectrum converges to it:
+    # measured 4.1 % → 0.9 % → 0.27 % over levels 2, 3, 4 (O(h²)), against 37 % for lbo
+    assert fine < 0.02
+    assert coarse / fine > 2.5
+
+
+CHECKS = {"equals": _check_equals, "scale-invariant": _check_scale_invariant,
+          "intrinsic": _check_intrinsic, "affine-invariant": _check_affine_invariant}
+
+
+def test_every_property_kind_has_a_check():
+    assert set(CHECKS) == set(PROPERTY_KINDS)
+
+
+@pytest.mark.parametrize(("name", "prop"), PROPERTIES, ids=_ids(PROPERTIES))
+def test_declared_property_holds(name, prop, sphere3):
+    CHECKS[prop.kind](name, prop, sphere3)
+
+
+@pytest.mark.parametrize("kind", ["scale-invariant", "intrinsic", "affine-invariant"])
+def test_property_checks_can_fail(kind, sphere3):
+    """Each check rejects a method that lacks the property (the checks are not vacuous):
+    the first registered method that does not declare ``kind`` anywhere fails it."""
+    from shaperep.method import Property
+
+    lacking = [n for n in NAMES if not any(p.kind == kind for p in registry.get(n).properties)]
+    if not lacking:
+        pytest.skip(f"every registered method declares {kind}")
+    name = lacking[0]
+    with pytest.raises(AssertionError):
+        CHECKS[kind](name, Property(kind), sphere3)
+
+
+def test_unknown_method_lists_known_ones():
+    with pytest.raises(MethodError, match=r"known: .*lbo"):
+        registry.get("no-such-metric")
+
+
+@pytest.mark.parametrize("name", [n for n in NAMES if registry.get(n).has_alpha])
+@pytest.mark.parametrize("bad", [{"alpha": 1.5}, {"alpha": -0.1}, {"nope": 1}])
+def test_bad_parameters_are_clear_errors(name, bad, sphere2):
+    with pytest.raises(MethodError):
+        registry.get(name).build(sphere2, **bad)

@@ -1,0 +1,106 @@
+"""Eigen solvers: the fast engine against the ARPACK/SuperLU baseline, the scaled solve, and
+the checks every basis passes."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from shaperep import registry
+from shaperep.errors import NumericalError, ShapeRepError
+from shaperep.geometry.sources import load_mesh
+from shaperep.spectral import eigen
+from shaperep.spectral.arpack import default_shift
+from shaperep.spectral.projection import Projector
+from shaperep.spectral.sliced import sliced_eigsh
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return load_mesh("procedural:bumpy-sphere:4")  # 2562 vertices
+
+
+@pytest.fixture(scope="module")
+def problem(sphere):
+    return registry.get("interpolated").build(sphere, alpha=0.5)
+
+
+@pytest.fixture(scope="module")
+def baseline(problem):
+    return eigen.solve_eigenbasis(*problem, 80, solver="arpack")
+
+
+def _same_subspace(a, b, mass, k) -> float:
+    """Smallest singular value of Φ_aᵀ M Φ_b over the first k columns: 1 for equal spans."""
+    return float(np.linalg.svd(a.eigenvectors[:, :k].T @ (mass @ b.eigenvectors[:, :k]),
+                               compute_uv=False).min())
+
+
+@pytest.mark.parametrize("band", [12, 30, 80])
+def test_bands_match_baseline_eigenvalues(problem, baseline, band):
+    stiffness, mass = problem
+    lam, phi = sliced_eigsh(stiffness, mass.diagonal(), 80, default_shift(stiffness, mass),
+                            band=band)
+    fast = eigen.finalise(stiffness, mass, lam, phi, "sliced", 0.0)
+    ref = baseline.eigenvalues
+    assert fast.k == 80
+    assert abs(fast.eigenvalues[0]) < 1e-8 * ref[-1]  # the constant mode
+    np.testing.assert_allclose(fast.eigenvalues[1:], ref[1:], rtol=1e-9, atol=0)
+    assert fast.residual < 1e-8
+    # λ₇₉ < λ₈₀ is a gap on this mesh, so the first 79 pairs span the same space
+    assert _same_subspace(fast, baseline, mass, 79) > 1 - 1e-6
+
+
+def test_default_solver_matches_the_baseline(problem, baseline):
+    fast = eigen.solve_eigenbasis(*problem, 80)
+    assert fast.solver == eigen.DEFAULT_SOLVER != "arpack"
+    np.testing.assert_allclose(fast.eigenvalues[1:], baseline.eigenvalues[1:], rtol=1e-9)
+    assert _same_subspace(fast, baseline, problem[1], 79) > 1 - 1e-6
+
+
+def test_fast_and_baseline_give_the_same_score(sphere, problem):
+    k = 60
+    values = [Projector(sphere, eigen.solve_eigenbasis(*problem, k, solver)).error(k, "area")
+              for solver in ("arpack", "sliced")]
+    assert values[0] > 0
+    assert values[1] == pytest.approx(values[0], rel=1e-7)
+
+
+def test_non_diagonal_mass_is_solved_by_the_baseline(sphere):
+    stiffness, mass = registry.get("lbo").build(sphere, mass="full")
+    fast = eigen.solve_eigenbasis(stiffness, mass, 10, solver="sliced")
+    ref = eigen.solve_eigenbasis(stiffness, mass, 10, solver="arpack")
+    np.testing.assert_allclose(fast.eigenvalues[1:], ref.eigenvalues[1:], rtol=1e-10)
+    gram = fast.eigenvectors.T @ (mass @ fast.eigenvectors)
+    assert np.abs(gram - np.eye(10)).max() < 1e-10
+
+
+@pytest.mark.parametrize("scale", [1e-150, 1e-40, 1e40, 1e150])
+def test_badly_scaled_problems_are_solved_and_mapped_back_exactly(problem, scale):
+    """S and M scaled by 1/scale and scale: λ scales by 1/scale², Φ by 1/√scale, exactly
+    (the solver works on a copy scaled by powers of four)."""
+    stiffness, mass = problem
+    ref = eigen.solve_eigenbasis(stiffness, mass, 20)
+    scaled = eigen.solve_eigenbasis(stiffness / scale, mass * scale, 20)
+    np.testing.assert_allclose(scaled.eigenvalues[1:] * scale**2, ref.eigenvalues[1:],
+                               rtol=1e-9)
+    gram = scaled.eigenvectors.T @ ((mass * scale) @ scaled.eigenvectors)
+    assert np.abs(gram - np.eye(20)).max() < 1e-10
+
+
+def test_unknown_solver_is_an_error_even_on_a_small_problem(sphere2):
+    stiffness, mass = registry.get("lbo").build(sphere2)
+    with pytest.raises(ShapeRepError, match="unknown eigen solver 'fastest'"):
+        eigen.solve_eigenbasis(stiffness, mass, 5, solver="fastest")
+
+
+def test_indefinite_mass_is_refused():
+    n = 10
+    with pytest.raises(NumericalError, match="not positive definite"):
+        eigen.solve_eigenbasis(sp.identity(n, format="csr"),
+                               sp.diags(np.r_[np.ones(n - 1), -1.0]).tocsr(), 3)
+
+
+def test_non_finite_operator_is_refused():
+    stiffness = sp.diags([1.0, np.inf, 2.0]).tocsr()
+    with pytest.raises(NumericalError, match="non-finite"):
+        eigen.solve_eigenbasis(stiffness, sp.identity(3, format="csr"), 2)

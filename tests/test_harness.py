@@ -1,0 +1,130 @@
+"""The run request (validated once, conventions resolved once), its execution (each basis
+solved once), score rows, and threads that reach BLAS."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from threadpoolctl import threadpool_info
+
+from shaperep.errors import ShapeRepError
+from shaperep.harness import run as run_module
+from shaperep.harness.jobs import alpha_search_job
+from shaperep.harness.request import RunRequest
+from shaperep.harness.rows import SCORE_COLUMNS
+from shaperep.spectral import eigen
+from shaperep.spectral.basis import Eigenbasis
+
+SPEC = "procedural:bumpy-sphere:3"
+
+
+def test_paper_conventions_are_resolved_into_the_request():
+    gl = RunRequest.create(SPEC, "graph-laplacian", 10, conventions="paper")
+    assert gl.params == {"variant": "random-walk"} and gl.projection == "unit-columns"
+    assert gl.measure == "frobenius" and gl.close_holes
+    lbo = RunRequest.create(SPEC, "lbo", 10, conventions="paper")
+    assert lbo.projection == "metric"
+    explicit = RunRequest.create(SPEC, "graph-laplacian", 10, conventions="paper",
+                                 projection="metric", params={"variant": "symmetric"},
+                                 close_holes=False)
+    assert explicit.projection == "metric" and explicit.params == {"variant": "symmetric"}
+    assert not explicit.close_holes
+
+
+@pytest.mark.parametrize(("kwargs", "fragment"), [
+    ({"method": "lbo", "alpha": 0.3}, "method 'lbo' has no α parameter"),
+    ({"method": "interpolated", "alpha": "auto", "params": {"alpha": 0.2}},
+     "α given twice: --param alpha=0.2 and --alpha auto"),
+    ({"method": "interpolated", "alpha": 1.2}, "alpha = 1.2 is outside [0.0, 1.0]"),
+    ({"method": "lbo", "solver": "fastest"}, "unknown eigen solver 'fastest'"),
+    ({"method": "lbo", "projection": "oblique"}, "unknown projection 'oblique'"),
+    ({"method": "lbo", "measure": "l1"}, "unknown measure 'l1'"),
+    ({"method": "lbo", "threads": 0}, "--threads must be a positive integer"),
+    ({"method": "lbo", "k": 0}, "--k must be a positive integer"),
+    ({"method": "lbo", "params": {"mass": "heavy"}}, "mass must be one of"),
+    ({"method": "no-such", "params": {}}, "unknown method 'no-such'"),
+])
+def test_bad_requests_are_refused_with_the_option_named(kwargs, fragment):
+    kwargs = {"k": 10, **kwargs}
+    with pytest.raises(ShapeRepError) as info:
+        RunRequest.create(SPEC, kwargs.pop("method"), kwargs.pop("k"), **kwargs)
+    assert fragment in str(info.value)
+
+
+def test_alpha_as_a_parameter_is_the_alpha():
+    a = RunRequest.create(SPEC, "interpolated", 10, params={"alpha": "0.3"})
+    b = RunRequest.create(SPEC, "interpolated", 10, alpha=0.3)
+    assert a == b and a.alpha == 0.3 and "alpha" not in a.params
+
+
+def test_request_round_trips_through_json():
+    request = RunRequest.create(SPEC, "interpolated", 10, alpha="auto", conventions="paper")
+    again = RunRequest.from_dict(json.loads(json.dumps(request.to_dict())))
+    assert again == request
+
+
+class CountingSolve:
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self, *args, **kwargs):
+        self.calls += 1
+        return eigen.solve_eigenbasis(*args, **kwargs)
+
+
+def test_alpha_search_basis_is_never_solved_twice(monkeypatch, sphere3):
+    counting = CountingSolve()
+    monkeypatch.setattr(run_module, "solve_eigenbasis", counting)
+    request = RunRequest.create(SPEC, "interpolated", 20, alpha="auto")
+    result = run_module.execute(request, sphere3)
+    assert counting.calls == result.search.n_solves
+    assert result.basis.k == 20 and result.alpha == result.search.alpha
+    assert result.mse == pytest.approx(result.search.mse, rel=1e-12)
+    assert result.basis.info["alpha_solves"] == counting.calls
+
+
+def test_alpha_search_job_writes_the_searched_basis(monkeypatch, sphere3, tmp_path):
+    counting = CountingSolve()
+    monkeypatch.setattr(run_module, "solve_eigenbasis", counting)
+    sphere3.save(tmp_path / "mesh.npz")
+    request = RunRequest.create(SPEC, "interpolated", 20, alpha="auto", mesh_label="sphere")
+    alpha = alpha_search_job(request.to_dict(), tmp_path / "mesh.npz", tmp_path / "s.csv",
+                             tmp_path / "a.json", tmp_path / "b.npz")
+    star = json.loads((tmp_path / "a.json").read_text())
+    assert star["alpha"] == alpha and star["n_evaluations"] == counting.calls
+    basis = Eigenbasis.load(tmp_path / "b.npz")
+    assert basis.info["params"]["alpha"] == alpha and basis.k == 20
+
+
+def test_rows_have_the_documented_columns_and_provenance(sphere3):
+    request = RunRequest.create(SPEC, "lbo", 20)
+    rows = run_module.execute(request, sphere3).rows([10, 20], ["area-optimal"], ["frobenius"])
+    assert len(rows) == 2 * 2 * 2
+    assert all(list(r) == SCORE_COLUMNS for r in rows)
+    assert {r["k"] for r in rows} == {10, 20}
+    assert rows[0]["projection"] == "metric" and rows[0]["measure"] == "area"
+    assert all(r["eigenvalue_k"] > 0 and r["n_params"] == 0 for r in rows)
+
+
+def test_k_above_the_vertex_count_fails_with_one_line(sphere2):
+    request = RunRequest.create(SPEC, "lbo", 500)
+    with pytest.raises(ShapeRepError, match="k = 500 is larger than the mesh's 162 vertices"):
+        run_module.execute(request, sphere2)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_threads_reach_blas_during_the_solve(monkeypatch, sphere3, threads):
+    seen = []
+
+    def spy(stiffness, mass, k):
+        seen.append({i["internal_api"]: i["num_threads"] for i in threadpool_info()})
+        return eigen.SOLVERS["arpack"](stiffness, mass, k)
+
+    monkeypatch.setitem(eigen.SOLVERS, "spy", spy)
+    request = RunRequest.create(SPEC, "lbo", 10, solver="arpack", threads=threads)
+    object.__setattr__(request, "solver", "spy")
+    run_module.execute(request, sphere3)
+    assert seen and all(n == threads for n in seen[0].values()), seen
+    assert np.isfinite(run_module.execute(request, sphere3).mse)
