@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
 from shaperep.geometry.procedural import icosphere
 
 ERROR, RESULT = "error", "result"

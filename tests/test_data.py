@@ -9,9 +9,9 @@ import shutil
 import pytest
 from conftest import DEFAULT_MIRROR
 
-from shaperep.geometry import catalog as data
 from shaperep.cli import main
 from shaperep.errors import DataError
+from shaperep.geometry import catalog as data
 
 NAME = "horse_ref"
 
