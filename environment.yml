@@ -17,5 +17,6 @@ dependencies:
   - jsonschema>=4
   - pyyaml>=6
   - cholespy>=2.2
+  - robust-laplacian>=1.1
   - snakemake-executor-plugin-slurm>=1.0
   - pip
