@@ -122,7 +122,16 @@ class Projector:
         return self._coeffs[:k]
 
     def reconstruct(self, k: int) -> Reconstruction:
-        x_hat = self._phi[:, :k] @ self.coefficients(k)
+        """The k-term reconstruction from the exact coefficients."""
+        return self.reconstruct_from(self.coefficients(k))
+
+    def reconstruct_from(self, coefficients: np.ndarray) -> Reconstruction:
+        """The reconstruction from given coefficients (k, 3) (e.g. quantised ones) in this
+        projection's functions (unit columns for ``unit-columns``)."""
+        k = coefficients.shape[0]
+        if not 1 <= k <= self.basis.k:
+            raise ShapeRepError(f"k = {k} is outside [1, {self.basis.k}] (the basis size)")
+        x_hat = self._phi[:, :k] @ coefficients
         err = np.linalg.norm(self.mesh.vertices - x_hat, axis=1)
         return Reconstruction(k, x_hat, err)
 
