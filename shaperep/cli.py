@@ -1,4 +1,4 @@
-"""Command line: ``shaperep methods | meshes | info | mse | basis | regression``.
+"""Command line: ``shaperep methods | meshes | info | mse | basis | invariance | regression``.
 
 ``mse`` and ``basis`` turn their arguments into one
 :class:`~shaperep.harness.request.RunRequest` (validated once, conflicts named) and carry it
@@ -116,6 +116,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_mesh_options(p)
     _add_method_options(p)
     p.add_argument("--out", required=True, help="output file (written exactly there, as .npz)")
+
+    p = sub.add_parser("invariance", help="how the spectrum and the score change under "
+                                          "scaling, rigid and equi-affine maps, an isometry")
+    _add_mesh_options(p)
+    _add_method_options(p)
+    p.add_argument("--pose", default=None,
+                   help="another pose of the same mesh (same connectivity): adds the isometry")
+    p.add_argument("--json", action="store_true", help="print JSON rows")
 
     p = sub.add_parser("regression", help="check or regenerate a golden score table")
     p.add_argument("action", choices=["check", "update", "check-paper", "update-paper"],
@@ -236,6 +244,37 @@ def cmd_basis(args: argparse.Namespace) -> None:
           f"residual={basis.residual:.1e} ({basis.seconds:.1f} s, {basis.solver})")
 
 
+def cmd_invariance(args: argparse.Namespace) -> None:
+    from shaperep.geometry.sources import load_mesh
+    from shaperep.harness.invariance import invariance_rows
+    from shaperep.harness.run import check_k, load
+
+    request = _request(args)
+    if request.searches_alpha:
+        raise ShapeRepError("invariance needs a fixed α (--alpha NUMBER), not --alpha auto")
+    mesh = load(request)
+    check_k(mesh, request.k)
+    kinds = ["scaling", "rigid", "equi-affine"]
+    pose = None
+    if args.pose is not None:
+        pose = load_mesh(args.pose, close_holes=request.close_holes,
+                         normalisation=request.normalise, components=request.components)
+        if pose.n_vertices != mesh.n_vertices or not (pose.faces == mesh.faces).all():
+            raise ShapeRepError(f"--pose {args.pose}: not a pose of {args.mesh} (the "
+                                "connectivity differs)")
+        kinds.append("isometry")
+    rows = invariance_rows(mesh, request.method, request.params_at(), request.k, kinds, pose,
+                           solver=request.solver, threads=request.threads)
+    if args.json:
+        print(json.dumps(rows))
+        return
+    print(f"{mesh.name}  {request.method}  k={request.k}  params={request.params_at()}")
+    for row in rows:
+        mark = "declared invariant" if row["declared"] else ""
+        print(f"  {row['transform']:12s} spectrum {row['spectrum_change']:9.2e}   "
+              f"score {row['score_change']:9.2e}  {mark}")
+
+
 def cmd_regression(args: argparse.Namespace) -> int:
     from shaperep.harness import regression
 
@@ -243,7 +282,7 @@ def cmd_regression(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"methods": cmd_methods, "meshes": cmd_meshes, "info": cmd_info, "mse": cmd_mse,
-            "basis": cmd_basis, "regression": cmd_regression}
+            "basis": cmd_basis, "invariance": cmd_invariance, "regression": cmd_regression}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

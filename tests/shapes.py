@@ -38,9 +38,3 @@ def folded_pair(angle: float = 1.1) -> tuple[Mesh, Mesh]:
     folded[right, 0] = x[right] * c - z[right] * s
     folded[right, 2] = x[right] * s + z[right] * c
     return Mesh(flat, f, "sheet"), Mesh(folded, f, "folded sheet")
-
-
-def equi_affine_map() -> np.ndarray:
-    """A volume-preserving (det = 1) linear map with a shear: stretch 1.5, squeeze 1/1.5."""
-    q, _ = np.linalg.qr(np.random.default_rng(7).normal(size=(3, 3)))
-    return q @ np.diag([1.5, 1 / 1.5, 1.0]) @ q.T

@@ -10,12 +10,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from shapes import equi_affine_map, folded_pair
+from shapes import folded_pair
 
 from shaperep import registry
 from shaperep.errors import MethodError
 from shaperep.geometry.mesh import Mesh
 from shaperep.geometry.procedural import icosphere
+from shaperep.harness.invariance import equi_affine_map, spectrum_change
 from shaperep.method import PROPERTY_KINDS
 from shaperep.spectral.eigen import solve_eigenbasis
 from shaperep.spectral.projection import Projector
@@ -128,7 +129,7 @@ def _check_scale_invariant(name, prop, mesh):
     for beta in (3.7, 1e-3):
         scaled = mesh.with_vertices(mesh.vertices * beta)
         a, b = _basis(name, mesh, 30, **params), _basis(name, scaled, 30, **params)
-        np.testing.assert_allclose(b.eigenvalues[1:], a.eigenvalues[1:], rtol=1e-8)
+        assert spectrum_change(a.eigenvalues, b.eigenvalues) < 1e-8
         ea = Projector(mesh, a).error(30, "relative-area")
         eb = Projector(scaled, b).error(30, "relative-area")
         assert eb == pytest.approx(ea, rel=1e-8)
@@ -148,7 +149,7 @@ def _affine_change(name, params, level):
     sphere = Mesh(v, f)
     mapped = sphere.with_vertices(v @ equi_affine_map().T)
     a, b = _basis(name, sphere, 20, **params), _basis(name, mapped, 20, **params)
-    return float(np.abs(b.eigenvalues[1:] / a.eigenvalues[1:] - 1).max())
+    return spectrum_change(a.eigenvalues, b.eigenvalues)
 
 
 def _check_affine_invariant(name, prop, _mesh):

@@ -1,0 +1,111 @@
+"""The invariance view: how much a method's spectrum and score change under a transformation.
+
+Transformations (:data:`TRANSFORMS`): a uniform ``scaling`` by :data:`SCALE`, a ``rigid``
+motion, a volume-preserving ``equi-affine`` map (:func:`equi_affine_map`, det = 1) and, for a
+pose family such as the gallop, an ``isometry``: another pose with the same connectivity (a
+near-isometric deformation). For each, the method's basis is solved on the transformed mesh
+at the same parameters and compared with the original's:
+
+- ``spectrum_change``: max over j = 2…k of |λ'_j / λ_j − 1| (λ_1 ≈ 0 is skipped);
+- ``score_change``: |e' / e − 1| for the dimensionless ``relative-area`` error at k (each
+  mesh reconstructed in its own basis). Under scaling and rigid motions every method's basis
+  spans the same space, so this is round-off; under an isometry the signal (the coordinates)
+  is another shape, so even an intrinsic method's error changes.
+
+A method that declares the matching property (``scale-invariant`` for scaling, ``intrinsic``
+for an isometry, ``affine-invariant`` for the equi-affine map; every method is invariant under
+rigid motions) is marked ``declared``; the contract tests check those declarations with
+tolerances derived from the discretisation (tests/test_contracts.py).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from shaperep import registry
+from shaperep.geometry.mesh import Mesh
+from shaperep.method import Method
+from shaperep.spectral.eigen import solve_eigenbasis
+from shaperep.spectral.projection import Projector
+
+TRANSFORMS = ("scaling", "rigid", "equi-affine", "isometry")
+PROPERTY_OF = {"scaling": "scale-invariant", "isometry": "intrinsic",
+               "equi-affine": "affine-invariant"}
+SCALE = 2.5
+COLUMNS = ["mesh", "method", "transform", "k", "spectrum_change", "score_change", "declared",
+           "params"]
+
+
+def equi_affine_map() -> np.ndarray:
+    """A fixed volume-preserving (det = 1) linear map with a shear: stretch 1.5, squeeze 1/1.5
+    along a seeded random orthonormal frame."""
+    q, _ = np.linalg.qr(np.random.default_rng(7).normal(size=(3, 3)))
+    return q @ np.diag([1.5, 1 / 1.5, 1.0]) @ q.T
+
+
+def rigid_motion() -> tuple[np.ndarray, np.ndarray]:
+    q, _ = np.linalg.qr(np.random.default_rng(3).normal(size=(3, 3)))
+    return q, np.array([5.0, -2.0, 1.0])
+
+
+def transformed(mesh: Mesh, kind: str, pose: Mesh | None = None) -> Mesh:
+    """``mesh`` under transformation ``kind`` (``isometry`` needs ``pose``)."""
+    v = mesh.vertices
+    if kind == "scaling":
+        return mesh.with_vertices(v * SCALE)
+    if kind == "rigid":
+        q, t = rigid_motion()
+        return mesh.with_vertices(v @ q.T + t)
+    if kind == "equi-affine":
+        return mesh.with_vertices(v @ equi_affine_map().T)
+    if kind == "isometry":
+        if pose is None or pose.n_vertices != mesh.n_vertices \
+                or not np.array_equal(pose.faces, mesh.faces):
+            raise ValueError("an isometry needs a pose with the same connectivity")
+        return pose
+    raise ValueError(f"unknown transformation {kind!r}; known: {', '.join(TRANSFORMS)}")
+
+
+def declares(method: Method, kind: str, params: Mapping[str, Any]) -> bool:
+    """Whether ``method`` declares the property matching ``kind`` at ``params``."""
+    if kind == "rigid":
+        return True
+    wanted = PROPERTY_OF[kind]
+    return any(p.kind == wanted and all(params.get(n) == v for n, v in p.at)
+               for p in method.properties)
+
+
+def spectrum_change(a: np.ndarray, b: np.ndarray) -> float:
+    """max over j ≥ 2 of |b_j / a_j − 1| (the null eigenvalue is skipped)."""
+    return float(np.abs(b[1:] / a[1:] - 1).max())
+
+
+def invariance_rows(mesh: Mesh, method: str, params: Mapping[str, Any], k: int,
+                    kinds: Sequence[str], pose: Mesh | None = None, *,
+                    solver: str | None = None, threads: int | None = None,
+                    mesh_label: str | None = None,
+                    label: str | None = None) -> list[dict[str, Any]]:
+    """One row per transformation (:data:`COLUMNS`), the method at ``params``, k pairs."""
+    plugin = registry.get(method)
+
+    def solve(m: Mesh):
+        return solve_eigenbasis(*plugin.build(m, **params), k, solver, threads)
+
+    reference = solve(mesh)
+    error = Projector(mesh, reference).error(k, "relative-area")
+    rows = []
+    for kind in kinds:
+        moved = transformed(mesh, kind, pose)
+        basis = solve(moved)
+        moved_error = Projector(moved, basis).error(k, "relative-area")
+        rows.append({"mesh": mesh_label or mesh.name, "method": label or method,
+                     "transform": kind, "k": k,
+                     "spectrum_change": spectrum_change(reference.eigenvalues,
+                                                        basis.eigenvalues),
+                     "score_change": abs(moved_error / error - 1),
+                     "declared": declares(plugin, kind, params),
+                     "params": dict(params)})
+    return rows
