@@ -20,4 +20,4 @@ with job_log(sm.log[0]):
              for i, projection in enumerate(sm.params.scale_projections)]
     reconstruction_figure(mesh, panels, sm.params.k, sm.params.measure, sm.params.view,
                           sm.params.title, sm.output.png, sm.output.pdf, sm.output.caption,
-                          sm.params.styles, vmax=error_scale(mesh, scale, sm.params.k))
+                          sm.params.styles, scale=error_scale(mesh, scale, sm.params.k))
