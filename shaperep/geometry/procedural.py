@@ -1,6 +1,8 @@
 """Procedural meshes built in code: the embedded, offline default data set.
 
-``procedural:NAME[:SIZE]`` specs name them:
+``procedural:NAME[:LEVEL[:NOISE]]`` specs name them (NOISE: each vertex moved along its
+normal by a seeded normal variate of standard deviation NOISE × the mean edge length, e.g.
+``procedural:bumpy-sphere:3:0.1``; default 0, no noise):
 
 - ``bumpy-sphere[:LEVEL]``: an icosphere subdivided LEVEL times (10·4^LEVEL + 2 vertices;
   default 4 → 2562, 5 → 10242, 6 → 40962, 7 → 163842) with smooth bumps and dents of several
@@ -23,15 +25,28 @@ PROCEDURAL_SHAPES = {"bumpy-sphere": 4, "barbell": 2}
 _LEVEL_RANGE = {"bumpy-sphere": (0, 8), "barbell": (1, 8)}
 
 
-def parse(spec: str) -> tuple[str, int]:
-    """Split ``NAME[:LEVEL]`` into the shape name and its size level."""
-    name, _, level_text = spec.partition(":")
+MAX_NOISE = 0.5  # beyond half an edge length the surface folds over itself
+
+
+def parse(spec: str) -> tuple[str, int, float]:
+    """Split ``NAME[:LEVEL[:NOISE]]`` into the shape name, its size level and its noise."""
+    name, _, rest = spec.partition(":")
+    level_text, _, noise_text = rest.partition(":")
+    noise = 0.0
+    if noise_text:
+        try:
+            noise = float(noise_text)
+        except ValueError:
+            raise MeshError(f"procedural:{spec}: noise must be a number") from None
+        if not 0.0 <= noise <= MAX_NOISE:
+            raise MeshError(f"procedural:{spec}: noise must be in [0, {MAX_NOISE}] (a "
+                            "fraction of the mean edge length)")
     if name not in PROCEDURAL_SHAPES:
         raise MeshError(
             f"unknown procedural shape {name!r}; known: {', '.join(PROCEDURAL_SHAPES)}"
         )
     if not level_text:
-        return name, PROCEDURAL_SHAPES[name]
+        return name, PROCEDURAL_SHAPES[name], noise
     try:
         level = int(level_text)
     except ValueError:
@@ -39,18 +54,29 @@ def parse(spec: str) -> tuple[str, int]:
     low, high = _LEVEL_RANGE[name]
     if not low <= level <= high:
         raise MeshError(f"procedural:{spec}: size level must be in [{low}, {high}]")
-    return name, level
+    return name, level, noise
 
 
 def slug(spec: str) -> str:
-    name, level = parse(spec)
-    return f"{name}-{level}"
+    name, level, noise = parse(spec)
+    return f"{name}-{level}" + (f"-noise{noise:g}" if noise else "")
 
 
 def build(spec: str) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (n, 3) float64 and faces (m, 3) int64 of a procedural spec (without prefix)."""
-    name, level = parse(spec)
-    return bumpy_sphere(level) if name == "bumpy-sphere" else barbell(level)
+    name, level, noise = parse(spec)
+    v, f = bumpy_sphere(level) if name == "bumpy-sphere" else barbell(level)
+    return (with_noise(v, f, noise) if noise else v), f
+
+
+def with_noise(v: np.ndarray, f: np.ndarray, noise: float) -> np.ndarray:
+    """Vertices moved along their (area-weighted) normals by N(0, (noise·h)²), h the mean
+    edge length; seeded, so a spec always gives the same mesh."""
+    normals = igl.per_vertex_normals(v, f)
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    h = float(np.linalg.norm(v[edges[:, 0]] - v[edges[:, 1]], axis=1).mean())
+    offset = np.random.default_rng(20120101).standard_normal(len(v)) * noise * h
+    return v + normals * offset[:, None]
 
 
 def icosphere(level: int) -> tuple[np.ndarray, np.ndarray]:
