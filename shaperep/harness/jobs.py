@@ -44,8 +44,8 @@ def prepare_mesh(source: str, out: str | Path, name: str, close_holes: bool = Fa
 def basis_job(request: Mapping[str, Any], mesh_path: str | Path, out: str | Path) -> Eigenbasis:
     """One eigenbasis of size k (the mesh's k_max) at a fixed α; every k' ≤ k is served from
     its prefix."""
-    r = RunRequest.from_dict(request)
     mesh = Mesh.load(mesh_path)
+    r = RunRequest.from_dict(request).for_mesh(mesh.n_vertices)
     log.info("%s %s k=%d params=%s (%s, %d threads)", mesh.name, r.method, r.k,
              r.params_at(), r.solver, r.threads)
     basis = solve(r, mesh)
@@ -60,8 +60,8 @@ def alpha_search_job(request: Mapping[str, Any], mesh_path: str | Path,
                      basis_out: str | Path) -> float:
     """Search α ∈ [0, 1] minimising the request's error at k (as ``shaperep mse --alpha
     auto``); write every sample, α* (JSON) and the search's own exact basis at α*."""
-    r = RunRequest.from_dict(request)
     mesh = Mesh.load(mesh_path)
+    r = RunRequest.from_dict(request).for_mesh(mesh.n_vertices)
     start = time.perf_counter()
 
     def progress(sample: AlphaSample) -> None:
@@ -92,8 +92,8 @@ def score_job(request: Mapping[str, Any], mesh_path: str | Path, basis_path: str
               out: str | Path) -> pd.DataFrame:
     """Score rows of one cached basis for every k in ``ks`` and the basis's own k, in the
     request's projection and measure and the extra ones."""
-    r = RunRequest.from_dict(request)
     mesh = Mesh.load(mesh_path)
+    r = RunRequest.from_dict(request).for_mesh(mesh.n_vertices)
     basis = Eigenbasis.load(basis_path)
     rows = score_rows(mesh, basis, [*ks, r.k], list(dict.fromkeys([r.projection, *projections])),
                       list(dict.fromkeys([r.measure, *measures])), method=r.label,

@@ -19,6 +19,7 @@ from typing import Any
 
 from shaperep import registry
 from shaperep.errors import ShapeRepError
+from shaperep.harness.collections import expand
 from shaperep.harness.request import RunRequest
 from shaperep.harness.sensitivity import sensitivity_plan
 from shaperep.method import fallback_colour
@@ -43,9 +44,17 @@ class WorkflowPlan:
     def __init__(self, config: Mapping[str, Any]):
         self.config = config
         self.sensitivity = config.get("sensitivity") or {}
-        self.meshes: dict[str, dict] = dict(config["meshes"])
+        self.meshes: dict[str, dict] = dict(config.get("meshes") or {})
+        self.collections: dict[str, dict] = dict(config.get("collections") or {})
+        self.collection_meshes: dict[str, dict] = {}
+        for name, spec in self.collections.items():
+            try:
+                self.collection_meshes.update(expand(name, spec))
+            except ShapeRepError as exc:
+                raise PlanError(str(exc)) from None
         self.methods: dict[str, dict] = dict(config["methods"])
-        self.all_meshes = {**self.sensitivity.get("meshes", {}), **self.meshes}
+        self.all_meshes = {**self.sensitivity.get("meshes", {}), **self.collection_meshes,
+                           **self.meshes}
         self.all_methods = {**self.sensitivity.get("methods", {}), **self.methods}
         self.gallop = config.get("gallop") or None
         self.figures: dict[str, dict] = dict(config.get("figures") or {})
@@ -53,9 +62,12 @@ class WorkflowPlan:
         self.extra_measures = list(config.get("measures", []))
         self._requests: dict[tuple[str, str, Any], RunRequest] = {}
         self._check_methods()
+        if not self.all_meshes:
+            raise PlanError("meshes: no mesh configured (give meshes or collections)")
         for mesh in self.meshes:
             for method in self.methods:
                 self.request(mesh, method)
+        self._check_collections()
         self._check_mse_vs_k()
         self._check_gallop()
         self._check_paper()
@@ -92,6 +104,7 @@ class WorkflowPlan:
                     conventions=self.config["conventions"], solver=self.config.get("solver"),
                     close_holes=bool(spec.get("close_holes", False)),
                     components=spec.get("components", "refuse"),
+                    k_fraction=spec.get("k_fraction"), k_min=int(spec.get("k_min", 1)),
                     xtol=float(self.config.get("alpha_search", {}).get("xtol", 5e-3)),
                     label=method, mesh_label=mesh,
                     names={"alpha": f"meshes.{mesh}.alpha.{method} / {where}.alpha",
@@ -124,7 +137,7 @@ class WorkflowPlan:
     def mse_vs_k(self, mesh: str) -> list[int]:
         """The k values scored for ``mesh`` (its own ``mse_vs_k``, else the global one)."""
         return [int(k) for k in self.all_meshes[mesh].get("mse_vs_k",
-                                                          self.config["mse_vs_k"])]
+                                                          self.config.get("mse_vs_k", []))]
 
     def projection_of(self, method: str) -> str:
         """The resolved projection of a method key (it does not depend on the mesh)."""
@@ -133,9 +146,40 @@ class WorkflowPlan:
     @cached_property
     def measure(self) -> str:
         """The resolved measure (the convention bundle's, the same for every request)."""
-        return self.request(next(iter(self.meshes)), next(iter(self.methods))).measure
+        return self.request(next(iter(self.all_meshes)), next(iter(self.methods))).measure
+
+    def paper_numbers(self, mesh: str) -> dict[str, float]:
+        """{method key: the paper's number} of ``mesh`` (config ``paper``)."""
+        return {p["method"]: float(p["mse"]) for p in self.config.get("paper", [])
+                if p["mesh"] == mesh}
+
+    def collection_methods(self, name: str) -> list[str]:
+        """The method keys a collection runs (default: every configured method)."""
+        return list(self.collections[name].get("methods") or self.methods)
+
+    def collection_members(self, name: str) -> list[str]:
+        return [key for key, entry in self.collection_meshes.items()
+                if entry["collection"] == name]
+
+    def collection_pairs(self) -> list[tuple[str, str]]:
+        """(mesh, method) of every collection, in config order."""
+        return [(mesh, method) for name in self.collections
+                for mesh in self.collection_members(name)
+                for method in self.collection_methods(name)]
 
     # ------------------------------------------------------------------ checks
+
+    def _check_collections(self) -> None:
+        for name in self.collections:
+            for method in self.collection_methods(name):
+                if method not in self.methods:
+                    raise PlanError(f"collections.{name}.methods: {method!r} is not in methods")
+            clash = set(self.collection_members(name)) & set(self.meshes)
+            if clash:
+                raise PlanError(f"collections.{name}: mesh keys {sorted(clash)} clash with "
+                                "meshes")
+        for mesh, method in self.collection_pairs():
+            self.request(mesh, method)
 
     def _check_methods(self) -> None:
         known = registry.names()

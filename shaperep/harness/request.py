@@ -55,6 +55,8 @@ class RunRequest:
     xtol: float = DEFAULT_XTOL
     label: str = ""
     mesh_label: str = ""
+    k_fraction: float | None = None
+    k_min: int = 1
 
     @classmethod
     def create(cls, mesh: str, method: str, k: int, *,
@@ -71,8 +73,13 @@ class RunRequest:
                xtol: float = DEFAULT_XTOL,
                label: str = "",
                mesh_label: str = "",
+               k_fraction: float | None = None,
+               k_min: int = 1,
                names: Mapping[str, str] | None = None) -> RunRequest:
         """Validate every value and resolve the convention bundle; raise ShapeRepError.
+
+        With ``k_fraction`` the basis size is a rule, round(k_fraction · n) clipped to
+        [``k_min``, ``k``], applied once the mesh is loaded (:meth:`for_mesh`).
 
         ``names`` maps ``alpha``/``params``/``k``/``threads``/``xtol`` to how the caller
         calls them in messages (default: the CLI options).
@@ -114,12 +121,17 @@ class RunRequest:
                                 f"{threads!r}")
         if not 0 < float(xtol) < 0.5:
             raise ShapeRepError(f"{names['xtol']} must be in (0, 0.5), got {xtol!r}")
+        if k_fraction is not None and not (0 < k_fraction <= 1 and 1 <= k_min <= k):
+            raise ShapeRepError(f"{names['k']}: a fraction must be in (0, 1] and min ≤ max, "
+                                f"got fraction {k_fraction}, min {k_min}, max {k}")
         return cls(mesh=str(mesh), method=method, k=k, params=resolved, alpha=alpha,
                    projection=projection, measure=measure, conventions=bundle.name,
                    solver=check_solver(solver), threads=threads or DEFAULT_THREADS,
                    close_holes=bundle.close_holes if close_holes is None else close_holes,
                    normalise=normalise, components=components, xtol=float(xtol),
-                   label=label or method, mesh_label=mesh_label)
+                   label=label or method, mesh_label=mesh_label,
+                   k_fraction=None if k_fraction is None else float(k_fraction),
+                   k_min=int(k_min))
 
     @property
     def searches_alpha(self) -> bool:
@@ -132,6 +144,13 @@ class RunRequest:
 
     def with_k(self, k: int) -> RunRequest:
         return replace(self, k=k)
+
+    def for_mesh(self, n_vertices: int) -> RunRequest:
+        """The request with its k rule applied to a mesh of ``n_vertices`` (no rule: itself)."""
+        if self.k_fraction is None:
+            return self
+        k = min(self.k, max(self.k_min, round(self.k_fraction * n_vertices)))
+        return replace(self, k=k, k_fraction=None, k_min=1)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-safe form (workflow ``params:``); :meth:`from_dict` inverts it."""

@@ -52,6 +52,7 @@ def operator_at(request: RunRequest, mesh: Mesh) -> Callable[[float | None], tup
 def solve(request: RunRequest, mesh: Mesh, k: int | None = None,
           alpha: float | None = None) -> Eigenbasis:
     """The basis of size k (default: the request's) at a fixed α (default: the request's)."""
+    request = request.for_mesh(mesh.n_vertices)
     k = request.k if k is None else k
     check_k(mesh, k)
     if alpha is None and request.searches_alpha:
@@ -100,6 +101,7 @@ def execute(request: RunRequest, mesh: Mesh | None = None,
     twice); its ``info`` records ``alpha_search_seconds``.
     """
     mesh = load(request) if mesh is None else mesh
+    request = request.for_mesh(mesh.n_vertices)
     check_k(mesh, request.k)
     start = time.perf_counter()
     if not request.searches_alpha:
