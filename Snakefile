@@ -27,6 +27,8 @@ include: "workflow/rules/mse.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/sensitivity.smk"
+include: "workflow/rules/views.smk"
+include: "workflow/rules/collections.smk"
 
 
 rule all:

@@ -18,5 +18,6 @@ dependencies:
   - pyyaml>=6
   - cholespy>=2.2
   - robust-laplacian>=1.1
+  - plotly>=5
   - snakemake-executor-plugin-slurm>=1.0
   - pip

@@ -39,6 +39,8 @@ methods:
   interpolated: {alpha: auto}      # |K|: the paper's stated metric
   equi-affine: {alpha: auto}
   curvedness: {alpha: auto}        # (κ1²+κ2²)/2 (igl quadric, radius 3): not in the paper
+  robust-lbo: {}                   # the field's other bases, beside the paper's
+  lbo-full-mass: {}
 
 # Methods reported beside the paper's rows of another method in paper_comparison.csv
 # (method = curvedness, compares_to = interpolated, paper = the paper's interpolated number).
@@ -48,6 +50,13 @@ alpha_search:
   xtol: 0.01           # tolerance in α (each method's own measure and projection)
 
 mse_vs_k: [10, 25, 50, 100, 150, 200, 300, 400, 500]
+
+# Views beside the paper: spectral compression (bits per coefficient) and invariance (k pairs;
+# the horse's isometry row compares it with a gallop pose of the same connectivity).
+rate_distortion: {bits: [3, 4, 5, 6, 8, 10, 12], band: 16}
+invariance:
+  k: 50
+  poses: {horse: horse_gallop_07}
 
 gallop:
   reference: horse     # one basis per method, from this entry of `meshes`

@@ -25,8 +25,22 @@ methods:
   equi-affine: {alpha: 0.3}
   # a variant: another key for a registry method with other params
   interpolated-quadric: {method: interpolated, params: {estimator: quadric}, alpha: 0.4}
+  robust-lbo: {}        # Sharp & Crane 2020, through robust-laplacian
+  lbo-full-mass: {}     # the consistent P1 mass
 alpha_search: {xtol: 0.05}
 mse_vs_k: [10, 25, 50, 75, 100]
+# A small collection for the leaderboard: procedural shapes at a few sizes and noise levels
+# (procedural:NAME:LEVEL:NOISE, noise in mean edge lengths); k is 6 % of the vertex count.
+collections:
+  shapes:
+    meshes: ["procedural:bumpy-sphere:2", "procedural:bumpy-sphere:2:0.1",
+             "procedural:bumpy-sphere:3", "procedural:bumpy-sphere:3:0.05",
+             "procedural:bumpy-sphere:3:0.2", "procedural:barbell:1",
+             "procedural:barbell:1:0.1"]
+    k: {fraction: 0.06, min: 10, max: 40}
+    methods: [graph-laplacian, lbo, scale-invariant, interpolated, equi-affine]
+rate_distortion: {bits: [3, 4, 6, 8, 10, 12], band: 16}
+invariance: {k: 20}
 paper: []
 figures:
   fig1:

@@ -16,6 +16,9 @@ MESHES = list(PLAN.meshes)
 METHODS = list(PLAN.methods)
 GALLOP = PLAN.gallop
 FIGURES = PLAN.figures
+COLLECTIONS = list(PLAN.collections)
+RATE_DISTORTION = config.get("rate_distortion") or {}
+INVARIANCE = config.get("invariance") or {}
 
 
 def _alternatives(names):
@@ -28,6 +31,7 @@ wildcard_constraints:
     method=_alternatives(PLAN.all_methods),
     tag=r"none|a[0-9]\.[0-9]+",
     fig="|".join(FIGURES) or r"fig[0-9]+",
+    collection=_alternatives(COLLECTIONS) or r"[a-z][a-z0-9-]*",
 
 
 # --------------------------------------------------------------------------- requests
@@ -82,6 +86,8 @@ def search_files(kind):
 
 
 def table_files():
+    if not MESHES:
+        return []
     names = ["mse", "mse_vs_k", "alpha_curves", "paper_comparison"]
     if GALLOP:
         names.append("poses")
@@ -94,8 +100,34 @@ def figure_files():
     return [f"results/figures/{f}.{ext}" for f in figs for ext in ("png", "pdf")]
 
 
+def view_files():
+    """Score bars and interactive pages per mesh; rate–distortion and invariance when
+    configured."""
+    files = [
+        f"results/figures/scores_{m}.{ext}" for m in MESHES for ext in ("png", "pdf")
+    ]
+    files += [f"results/interactive/{m}.html" for m in MESHES]
+    if RATE_DISTORTION:
+        files.append("results/tables/rate_distortion.csv")
+        files += [
+            f"results/figures/rate_distortion_{m}.{ext}"
+            for m in MESHES
+            for ext in ("png", "pdf")
+        ]
+    if INVARIANCE:
+        files += ["results/tables/invariance.csv", "results/figures/invariance.png"]
+    return files
+
+
+def leaderboard_files():
+    if not COLLECTIONS:
+        return []
+    files = ["results/tables/leaderboard.csv", "results/tables/leaderboard.md"]
+    return files + [f"results/figures/leaderboard_{c}.png" for c in COLLECTIONS]
+
+
 def all_outputs():
-    return table_files() + figure_files()
+    return table_files() + figure_files() + view_files() + leaderboard_files()
 
 
 # --------------------------------------------------------------------------- tables, figures
@@ -111,6 +143,82 @@ def method_projections():
 
 def method_styles():
     return PLAN.styles()
+
+
+def method_labels():
+    return {key: style["label"] for key, style in PLAN.styles().items()}
+
+
+def paper_numbers(wildcards):
+    """{method: the paper's number} for one mesh (in the conventions' measure)."""
+    return PLAN.paper_numbers(wildcards.mesh)
+
+
+def paper_methods(wildcards):
+    return list(PLAN.paper_numbers(wildcards.mesh))
+
+
+def rd_files():
+    return [f"results/rd/{m}/{meth}.csv" for m in MESHES for meth in METHODS]
+
+
+def invariance_files():
+    return [f"results/invariance/{m}/{meth}.csv" for m in MESHES for meth in METHODS]
+
+
+def mesh_k(wildcards):
+    return PLAN.k_of(wildcards.mesh)
+
+
+def interactive_panels(wildcards):
+    """Every configured method's basis on the mesh, with its projection."""
+    return [
+        {
+            "method": meth,
+            "basis": PLAN.basis_path(wildcards.mesh, meth),
+            "projection": PLAN.projection_of(meth),
+        }
+        for meth in METHODS
+    ]
+
+
+def interactive_inputs(wildcards):
+    files = {"mesh": f"results/meshes/{wildcards.mesh}.npz"}
+    for i, panel in enumerate(interactive_panels(wildcards)):
+        files[f"basis{i}"] = panel["basis"]
+    return files
+
+
+def invariance_pose(wildcards):
+    """A pose of the mesh (same connectivity), for the isometry row, if configured."""
+    return (INVARIANCE.get("poses") or {}).get(wildcards.mesh)
+
+
+def collection_files_by_name():
+    return {
+        name: [
+            f"results/scores/{mesh}/{meth}.csv"
+            for mesh in PLAN.collection_members(name)
+            for meth in PLAN.collection_methods(name)
+        ]
+        for name in COLLECTIONS
+    }
+
+
+def collection_score_files():
+    return [f for files in collection_files_by_name().values() for f in files]
+
+
+def collection_inputs(wildcards):
+    return collection_files_by_name()[wildcards.collection]
+
+
+def collection_methods():
+    return {name: PLAN.collection_methods(name) for name in COLLECTIONS}
+
+
+def collection_sources():
+    return {key: entry["source"] for key, entry in PLAN.collection_meshes.items()}
 
 
 def gallop_bases(wildcards):

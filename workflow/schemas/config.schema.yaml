@@ -93,7 +93,6 @@ properties:
     description: projections reported besides the convention's own
   meshes:
     type: object
-    minProperties: 1
     propertyNames: {pattern: "^[A-Za-z0-9-]+$"}
     additionalProperties: {$ref: "#/definitions/mesh_entry"}
   methods:
@@ -208,5 +207,67 @@ properties:
           additionalProperties: false
     required: [quantities, choices]
     additionalProperties: false
-required: [conventions, meshes, methods, mse_vs_k]
+  collections:
+    type: object
+    description: >-
+      mesh collections for the leaderboard: each a list of specs or a folder of files, a rule
+      for k, a policy for holes and components, an optional deterministic sample
+    propertyNames: {pattern: "^[a-z][a-z0-9]*(-[a-z0-9]+)*$"}
+    additionalProperties:
+      type: object
+      properties:
+        meshes:
+          type: array
+          items: {type: string}
+          minItems: 1
+          description: registry names, files or procedural specs
+        folder: {type: string, description: "a folder of mesh files (relative to the workdir)"}
+        glob: {type: string, description: "which files of the folder (default *)"}
+        k:
+          description: a fixed k, or {fraction, min, max} of each mesh's vertex count
+          oneOf:
+            - {type: integer, minimum: 1}
+            - type: object
+              properties:
+                fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+                min: {type: integer, minimum: 1}
+                max: {type: integer, minimum: 1}
+              required: [fraction, max]
+              additionalProperties: false
+        close_holes: {type: boolean}
+        components: {type: string, enum: [refuse, largest]}
+        sample: {type: integer, minimum: 1, description: "run a deterministic sample of this many"}
+        seed: {type: integer}
+        methods:
+          type: array
+          items: {$ref: "#/definitions/method_name"}
+          description: method keys to run (default every configured method)
+      required: [k]
+      oneOf:
+        - {required: [meshes]}
+        - {required: [folder]}
+      additionalProperties: false
+  rate_distortion:
+    type: [object, "null"]
+    description: spectral compression view (bits per coefficient, band size)
+    properties:
+      bits:
+        type: array
+        items: {type: integer, minimum: 1, maximum: 24}
+        minItems: 1
+      band: {type: integer, minimum: 1}
+    additionalProperties: false
+  invariance:
+    type: [object, "null"]
+    description: invariance view (k pairs; per mesh a pose with the same connectivity)
+    properties:
+      k: {type: integer, minimum: 2}
+      poses:
+        type: object
+        additionalProperties: {type: string}
+    additionalProperties: false
+required: [conventions, methods]
+anyOf:
+  - {required: [meshes, mse_vs_k]}
+  - {required: [collections]}
 additionalProperties: false

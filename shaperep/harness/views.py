@@ -1,0 +1,98 @@
+"""Jobs and tables of the harness's own views: rate–distortion, invariance, the leaderboard.
+
+Each ``*_job`` is one workflow job (as in :mod:`shaperep.harness.jobs`); each ``*_table``
+gathers the jobs' CSVs into ``results/tables/``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from shaperep.geometry.mesh import Mesh
+from shaperep.geometry.sources import load_mesh
+from shaperep.harness.collections import leaderboard, markdown
+from shaperep.harness.invariance import COLUMNS as INVARIANCE_COLUMNS
+from shaperep.harness.invariance import invariance_rows
+from shaperep.harness.joblog import log
+from shaperep.harness.request import RunRequest
+from shaperep.io import write_csv, write_text
+from shaperep.spectral.basis import Eigenbasis
+from shaperep.spectral.compression import rate_distortion
+
+RD_COLUMNS = ["mesh", "method", "k", "bits", "bits_per_vertex", "projection", "measure", "mse",
+              "entropy_bits", "side_bits", "n_params"]
+
+
+def read_all(paths: Sequence[str | Path]) -> pd.DataFrame:
+    frames = [pd.read_csv(p) for p in paths]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def rate_distortion_job(request: Mapping[str, Any], mesh_path: str | Path,
+                        basis_path: str | Path, ks: Sequence[int], bits: Sequence[int],
+                        measures: Sequence[str], band: int, out: str | Path) -> pd.DataFrame:
+    """Rate and error of every (k, bits) from one cached basis (:mod:`~shaperep.spectral.
+    compression`), in the request's projection; the basis's tuned parameters are in the rate."""
+    mesh = Mesh.load(mesh_path)
+    r = RunRequest.from_dict(request).for_mesh(mesh.n_vertices)
+    basis = Eigenbasis.load(basis_path)
+    n_params = int(basis.info.get("n_params", 0))
+    measures = list(dict.fromkeys([r.measure, *measures]))
+    rows = []
+    for p in rate_distortion(mesh, basis, [*ks, r.k], bits, r.projection, measures,
+                             n_params=n_params, band=band):
+        for measure in measures:
+            rows.append({"mesh": r.mesh_label, "method": r.label, "k": p.k, "bits": p.bits,
+                         "bits_per_vertex": p.bits_per_vertex, "projection": r.projection,
+                         "measure": measure, "mse": p.errors[measure],
+                         "entropy_bits": p.entropy_bits, "side_bits": p.side_bits,
+                         "n_params": n_params})
+    frame = pd.DataFrame(rows, columns=RD_COLUMNS)
+    write_csv(frame, out)
+    log.info("%s %s: %d rate–distortion points", r.mesh_label, r.label, len(frame))
+    return frame
+
+
+def invariance_job(request: Mapping[str, Any], mesh_path: str | Path, basis_path: str | Path,
+                   k: int, pose: str | None, out: str | Path) -> pd.DataFrame:
+    """Invariance rows of one (mesh, method) at the basis's own parameters (α* when searched),
+    with ``k`` pairs; ``pose`` (a spec, prepared like the mesh) adds the isometry row."""
+    mesh = Mesh.load(mesh_path)
+    r = RunRequest.from_dict(request)
+    params = Eigenbasis.load(basis_path).info["params"]
+    kinds = ["scaling", "rigid", "equi-affine"]
+    pose_mesh = None
+    if pose is not None:
+        pose_mesh = load_mesh(pose, close_holes=r.close_holes, components=r.components)
+        kinds.append("isometry")
+    rows = invariance_rows(mesh, r.method, params, k, kinds, pose_mesh, solver=r.solver,
+                           threads=r.threads, mesh_label=r.mesh_label, label=r.label)
+    frame = pd.DataFrame(rows, columns=INVARIANCE_COLUMNS)
+    frame["params"] = frame["params"].map(lambda p: ",".join(f"{k}={v}" for k, v in p.items()))
+    write_csv(frame, out)
+    return frame
+
+
+def leaderboard_tables(score_paths: Mapping[str, Sequence[str]],
+                       methods: Mapping[str, Sequence[str]], sources: Mapping[str, str],
+                       labels: Mapping[str, str], board_out: str | Path,
+                       winners_out: str | Path, markdown_out: str | Path) -> pd.DataFrame:
+    """The leaderboard of every collection (``score_paths``/``methods``: collection → its
+    score files / method keys): per-method board, per-mesh winners, and a Markdown version."""
+    boards, winners, text = [], [], []
+    for name, paths in score_paths.items():
+        board, winner = leaderboard(read_all(paths), name, methods[name], sources)
+        boards.append(board)
+        winners.append(winner)
+        text.append(f"### {name} ({board['n_meshes'].iloc[0]} meshes; error relative to "
+                    f"{board['reference'].iloc[0]}, {board['measure'].iloc[0]})\n\n"
+                    + markdown(board, labels))
+    board = pd.concat(boards, ignore_index=True)
+    write_csv(board, board_out)
+    write_csv(pd.concat(winners, ignore_index=True), winners_out)
+    write_text(markdown_out, "\n".join(text))
+    return board

@@ -1,0 +1,44 @@
+"""Entry point of the view rules (rate–distortion, invariance, leaderboard, score bars)."""
+
+import pandas as pd
+
+from shaperep.harness import figures, views
+from shaperep.harness.joblog import job_log
+from shaperep.io import write_csv
+
+sm = snakemake  # noqa: F821 (injected by Snakemake)
+with job_log(sm.log[0]):
+    rule, p, out = sm.rule, sm.params, sm.output
+    if rule == "rate_distortion":
+        views.rate_distortion_job(p.request, sm.input.mesh, sm.input.basis, p.ks, p.bits,
+                                  p.measures, p.band, out[0])
+    elif rule in ("rate_distortion_table", "invariance_table"):
+        write_csv(views.read_all(list(sm.input)), out[0])
+    elif rule == "rate_distortion_figure":
+        figures.rate_distortion_figure(pd.read_csv(sm.input[0]), sm.wildcards.mesh,
+                                       p.measure, p.highlight, out.png, out.pdf, out.caption,
+                                       p.styles)
+    elif rule == "invariance":
+        views.invariance_job({**p.request, "threads": sm.threads}, sm.input.mesh,
+                             sm.input.basis, p.k, p.pose, out[0])
+    elif rule == "invariance_figure":
+        figures.invariance_figure(pd.read_csv(sm.input[0]), out.png, out.pdf, out.caption,
+                                  p.styles)
+    elif rule == "score_bars_figure":
+        figures.score_bars_figure(pd.read_csv(sm.input[0]), sm.wildcards.mesh, p.measure,
+                                  p.projections, p.paper, out.png, out.pdf, out.caption,
+                                  p.styles)
+    elif rule == "interactive":
+        from shaperep.geometry.mesh import Mesh
+        from shaperep.harness.interactive import interactive_page
+
+        interactive_page(Mesh.load(sm.input.mesh), p.panels, p.k, p.measure, p.labels, out[0])
+    elif rule == "leaderboard":
+        views.leaderboard_tables(p.files, p.methods, p.sources, p.labels, out.board,
+                                 out.winners, out.markdown)
+    elif rule == "leaderboard_figure":
+        figures.leaderboard_figure(views.read_all(list(sm.input.scores)),
+                                   pd.read_csv(sm.input.board), sm.wildcards.collection,
+                                   out.png, out.pdf, out.caption, p.styles)
+    else:
+        raise ValueError(f"no view for rule {rule}")
