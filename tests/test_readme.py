@@ -43,3 +43,27 @@ def test_the_paper_is_named_by_its_title_everywhere():
     assert REPO / "workflow" / "report" / "workflow.rst" in named
     assert REPO / "README.md" in named
     assert not [p for p in files if WRONG_TITLE in p.read_text()]
+
+
+@pytest.mark.slow
+def test_own_meshes_in_three_lines(tmp_path):
+    """The README's three lines, with path/to/meshes a folder of three small meshes."""
+    from corpus import sphere, write_obj, write_off
+
+    readme = (REPO / "README.md").read_text()
+    section = readme[readme.index("## Your own meshes"):]
+    lines = re.search(r"```bash\n(.*?)```", section, re.S).group(1).strip().splitlines()
+    assert len(lines) == 3
+    folder = tmp_path / "path" / "to" / "meshes"
+    folder.mkdir(parents=True)
+    write_obj(folder / "a.obj", *sphere(1))
+    write_obj(folder / "b.obj", *sphere(2, 0.5))
+    write_off(folder / "c.off", *sphere(2, 3.0))
+    for name in ("Snakefile", "workflow", "config"):
+        subprocess.run(["cp", "-r", str(REPO / name), str(tmp_path)], check=True)
+    script = "\n".join(lines).replace("snakemake ", f"{sys.executable} -m snakemake ")
+    proc = subprocess.run(["bash", "-euo", "pipefail", "-c", script], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    board = (tmp_path / "results" / "tables" / "leaderboard.md").read_text()
+    assert "| method |" in board and "3 meshes" in board

@@ -235,8 +235,10 @@ def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
     assert list((workdir / "results" / "benchmarks").rglob("*.tsv"))
     # one solve per (mesh, method, α): searched bases come from the α search itself
     plan = WorkflowPlan(load("demo.yaml"))
-    searched = set(plan.searched())
-    fixed = {(m, meth) for m in plan.meshes for meth in plan.methods} - searched
+    pairs = {(m, meth) for m in plan.meshes for meth in plan.methods}
+    pairs |= set(plan.collection_pairs())
+    searched = {pair for pair in pairs if plan.request(*pair).searches_alpha}
+    fixed = pairs - searched
     bases = workdir / "results" / "bases"
     solved = {(p.parent.name, p.stem.rsplit("_", 1)[0]) for p in bases.rglob("*.npz")}
     assert solved == fixed | searched
@@ -245,7 +247,23 @@ def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
     for mesh, method in searched:
         star = json.loads((workdir / "results" / "alpha" / mesh / f"{method}.alpha.json")
                           .read_text())
-        assert star["n_evaluations"] <= 8
+        # subspace: 5 anchors + ≤ 3 refinements; exact (small meshes): 6 + Brent's steps
+        assert star["n_evaluations"] <= (8 if star["engine"] == "subspace" else 16)
+    # the views: leaderboard of the demo collection, rate–distortion, invariance, pages
+    board = pd.read_csv(tables / "leaderboard.csv")
+    assert set(board["method"]) == set(load("demo.yaml")["collections"]["shapes"]["methods"])
+    assert (board["n_meshes"] == len(load("demo.yaml")["collections"]["shapes"]["meshes"])).all()
+    assert board.loc[board["method"] == "lbo", "median_ratio"].item() == 1.0
+    assert "| method |" in (tables / "leaderboard.md").read_text()
+    assert_drawn(figures / "leaderboard_shapes.png")
+    rd = pd.read_csv(tables / "rate_distortion.csv")
+    assert set(rd["method"]) == set(mse["method"]) and (rd["bits_per_vertex"] > 0).all()
+    assert_drawn(figures / "rate_distortion_barbell.png")
+    inv = pd.read_csv(tables / "invariance.csv")
+    assert set(inv["transform"]) == {"scaling", "rigid", "equi-affine"}
+    assert (inv.loc[inv["transform"] == "rigid", "spectrum_change"] < 1e-8).all()
+    assert_drawn(figures / "invariance.png")
+    assert (workdir / "results" / "interactive" / "barbell.html").stat().st_size > 1e6
     sweep = run(["sensitivity", "--cores", "2", "--configfile", "config/demo.yaml"], workdir)
     assert sweep.returncode == 0, sweep.stderr[-3000:]
     sens = pd.read_csv(tables / "sensitivity.csv")
@@ -265,7 +283,9 @@ def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
                  workdir)
     assert report.returncode == 0, report.stdout[-2000:] + report.stderr[-2000:]
     html = (workdir / "results" / "report.html").read_text()
-    assert "paper_comparison.csv" in html and "fig6.png" in html
+    for name in ("paper_comparison.csv", "fig6.png", "leaderboard.md", "rate_distortion.csv",
+                 "invariance.png", "barbell.html"):
+        assert name in html, name
 
 
 def test_slurm_profile_dry_run(tmp_path):
