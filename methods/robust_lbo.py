@@ -15,12 +15,13 @@ with obtuse and skinny triangles (docs/robustness.md).
 """
 
 import numpy as np
-import robust_laplacian
 
 from shaperep import Method, Parameter, intrinsic
 
 
 def operator(mesh, mollify):
+    import robust_laplacian  # here, not at registry scan: shaperep's start-up stays light
+
     stiffness, mass = robust_laplacian.mesh_laplacian(np.asarray(mesh.vertices),
                                                       np.asarray(mesh.faces),
                                                       mollify_factor=mollify)

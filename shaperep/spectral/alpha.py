@@ -41,7 +41,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import minimize_scalar
 
 from shaperep.geometry.mesh import Mesh
 from shaperep.spectral.basis import Eigenbasis, diagonal_of
@@ -117,6 +116,8 @@ def search_alpha(mesh: Mesh, build: Build, k: int, *, projection: str, measure: 
 
 
 def _exact_search(mesh, build, k, projection, measure, solve, xtol, progress):
+    from scipy.optimize import minimize_scalar  # only for a search: keeps start-up light
+
     samples: list[AlphaSample] = []
     memo: dict[float, float] = {}
     best: list = [None, np.inf]  # basis, error
@@ -218,6 +219,8 @@ class _SubspaceSearch:
         return self.approx[key]
 
     def run(self) -> AlphaSearchResult:
+        from scipy.optimize import minimize_scalar
+
         # 1. exact coarse grid: brackets the minimum with exact values
         for a in ANCHORS:
             self.solve_exact(a, "grid")
