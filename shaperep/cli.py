@@ -159,6 +159,9 @@ def _progress(args: argparse.Namespace, measure: str):
         return None
 
     def show(sample) -> None:
+        if isinstance(sample, str):  # a fitted method's step
+            print(f"  {sample}", file=sys.stderr, flush=True)
+            return
         print(f"  α = {sample.alpha:.4f}  {measure} = {sample.mse:.6g}  ({sample.stage})",
               file=sys.stderr, flush=True)
 

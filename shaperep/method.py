@@ -165,6 +165,39 @@ def defaults(projection: str | None = None, **params: Any) -> Defaults:
     return Defaults(tuple(sorted(params.items())), projection)
 
 
+@dataclass(frozen=True)
+class FitContext:
+    """What a method that fits its basis to the shape (:attr:`Method.fit`) is given.
+
+    ``mesh`` the mesh value; ``k`` the basis size; ``params`` its validated parameters;
+    ``projection`` and ``measure`` the score it should make small (the request's);
+    ``solve(stiffness, mass, k)`` the request's eigen solver (returns an Eigenbasis);
+    ``progress(text)`` reports a step (may be a no-op).
+    """
+
+    mesh: Any
+    k: int
+    params: Mapping[str, Any]
+    projection: str
+    measure: str
+    solve: Callable[[Any, Any, int], Any]
+    progress: Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class Fitted:
+    """A fitted basis: the Eigenbasis-like value (eigenvalues (k,), eigenvectors (n, k)
+    orthonormal in its mass), the number of tuned parameters (the fairness count of every
+    table row) and what was fitted (JSON-serialisable, kept in the basis's provenance)."""
+
+    basis: Any
+    n_params: int
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+
+FitFn = Callable[[FitContext], Fitted]
+
+
 @dataclass(frozen=True, eq=False)
 class Method:
     """A metric plug-in.
@@ -181,17 +214,21 @@ class Method:
     conventions : ``{bundle name: Defaults}``, e.g. ``{"paper": defaults(variant=...)}``.
     properties : mathematical facts the contract tests check (:class:`Property`).
     example : parameters of one representative instance (the regression table, tests).
+    fit : for a method whose basis is fitted to the shape at k (a tuned metric, a fragment
+        basis): ``fit(FitContext) -> Fitted``. Then every run fits; ``operator`` (if given)
+        is the operator at the parameters before fitting, which the contract tests check.
     """
 
     name: str
     description: str
-    operator: OperatorFn
+    operator: OperatorFn | None
     parameters: tuple[Parameter, ...] = field(default=())
     label: str = ""
     colour: str = ""
     conventions: Mapping[str, Defaults] = field(default_factory=dict)
     properties: tuple[Property, ...] = field(default=())
     example: Mapping[str, Any] = field(default_factory=dict)
+    fit: FitFn | None = None
 
     def __post_init__(self) -> None:
         if not NAME_PATTERN.match(self.name):
@@ -199,8 +236,11 @@ class Method:
                               "and dashes, starting with a letter")
         if not self.description or "\n" in self.description:
             raise MethodError(f"method {self.name!r}: description must be one non-empty line")
-        if not callable(self.operator):
-            raise MethodError(f"method {self.name!r}: operator must be callable")
+        if self.operator is None and self.fit is None:
+            raise MethodError(f"method {self.name!r}: give an operator, a fit, or both")
+        for hook in ("operator", "fit"):
+            if getattr(self, hook) is not None and not callable(getattr(self, hook)):
+                raise MethodError(f"method {self.name!r}: {hook} must be callable")
         names = [p.name for p in self.parameters]
         if len(set(names)) != len(names):
             raise MethodError(f"method {self.name!r} declares a parameter twice")
@@ -245,10 +285,17 @@ class Method:
     def convention_defaults(self, bundle: str) -> Defaults:
         return self.conventions.get(bundle, Defaults())
 
+    @property
+    def fitted(self) -> bool:
+        return self.fit is not None
+
     def build(self, mesh: Any, **params: Any):
         """Validated parameters → (stiffness, mass) as CSR matrices (see the sign convention)."""
         import scipy.sparse as sp
 
+        if self.operator is None:
+            raise MethodError(f"method {self.name!r} fits its basis to the shape; it has no "
+                              "operator to build")
         stiffness, mass = self.operator(mesh, **self.resolve(params))
         return sp.csr_matrix(stiffness), sp.csr_matrix(mass)
 
@@ -258,7 +305,8 @@ class Method:
                 "parameters": [p.as_dict() for p in self.parameters],
                 "conventions": {b: {"params": dict(d.params), "projection": d.projection}
                                 for b, d in self.conventions.items()},
-                "properties": [p.describe() for p in self.properties]}
+                "properties": [p.describe() for p in self.properties],
+                "fitted": self.fitted}
 
 
 ALPHA = Parameter("alpha", 0.5, "interpolation exponent: 0 is the regular metric", 0.0, 1.0)

@@ -96,6 +96,9 @@ class RunRequest:
                                     f"{params['alpha']} and {names['alpha']} {alpha}; "
                                     "give one")
             alpha = params.pop("alpha")
+        if alpha == "auto" and plugin.fitted:
+            raise ShapeRepError(f"method {method!r} fits its own parameters to the shape; "
+                                f"{names['alpha']} auto does not apply")
         if alpha is not None and not plugin.has_alpha:
             raise ShapeRepError(f"method {method!r} has no α parameter (given "
                                 f"{names['alpha']} {alpha})")

@@ -93,17 +93,45 @@ class RunResult:
                           conventions=r.conventions, mesh_label=r.mesh_label or None)
 
 
+def _fit(request: RunRequest, mesh: Mesh, method, start: float, progress) -> RunResult:
+    """A method that fits its basis to the shape: one fit per run (its solves, its info)."""
+    from shaperep.method import FitContext
+
+    calls = []
+
+    def solve_at(stiffness, mass, k):
+        calls.append(k)
+        return solve_eigenbasis(stiffness, mass, k, request.solver, request.threads)
+
+    context = FitContext(mesh, request.k, request.params_at(), request.projection,
+                         request.measure, solve_at, progress or (lambda text: None))
+    fitted = method.fit(context)
+    seconds = time.perf_counter() - start
+    basis = fitted.basis.with_info(**_provenance(request, mesh, None),
+                                   n_params=int(fitted.n_params), fit=dict(fitted.info),
+                                   fit_solves=len(calls), alpha_search_seconds=seconds)
+    if basis.k != request.k or basis.n != mesh.n_vertices:
+        raise ShapeRepError(f"method {request.method!r} returned a basis of shape "
+                            f"{basis.eigenvectors.shape}, not ({mesh.n_vertices}, {request.k})")
+    return RunResult(request, mesh, basis, None, seconds)
+
+
 def execute(request: RunRequest, mesh: Mesh | None = None,
-            progress: Callable[[AlphaSample], None] | None = None) -> RunResult:
+            progress: Callable[[AlphaSample | str], None] | None = None) -> RunResult:
     """Load (unless ``mesh`` is given), search α if asked, solve, and return the result.
 
     With ``alpha="auto"`` the basis is the α search's own winning exact basis (never solved
-    twice); its ``info`` records ``alpha_search_seconds``.
+    twice); its ``info`` records ``alpha_search_seconds``. A method with a ``fit`` fits its
+    basis (``info``: ``n_params``, ``fit``, ``fit_solves``). ``progress`` receives each α
+    sample, or a fitted method's steps as text.
     """
     mesh = load(request) if mesh is None else mesh
     request = request.for_mesh(mesh.n_vertices)
     check_k(mesh, request.k)
     start = time.perf_counter()
+    method = registry.get(request.method)
+    if method.fitted:
+        return _fit(request, mesh, method, start, progress)
     if not request.searches_alpha:
         basis = solve(request, mesh)
         return RunResult(request, mesh, basis, None, time.perf_counter() - start)
