@@ -1,0 +1,159 @@
+"""Geomview OFF (text) and its variants, read as the spec says.
+
+Header keyword ``[ST][C][N][4][n]OFF`` (optional, as the spec allows: a file may start with
+the counts), then for ``nOFF`` the space dimension, then ``NVertices NFaces [NEdges]`` (on
+the keyword's line or the next). Each vertex line holds, in this order, the coordinates
+(3, or 4 homogeneous ones with ``4``, divided by w here), a normal (``N``: 3), a colour
+(``C``: RGB or RGBA) and texture coordinates (``ST``: 2); normals, colours and texture
+coordinates are skipped. Each face line holds the corner count, the 0-based indices and an
+optional colour of 0 to 4 numbers. Refused, each with its own message: ``BINARY`` OFF, a
+dimension other than 3, normals of homogeneous (``4N``) vertices, a vertex or face line
+whose values do not match the header (including lines with a different number of values
+than the others of their section: a number split in two is not silently a colour), fewer
+lines than the header declares (truncated) and *more* (the header would silently drop them).
+
+Why hand-written: libigl and meshio read only plain OFF (meshio refuses the variants;
+trimesh reads COFF but ignores the header counts, so a short header silently drops faces).
+"""
+
+from __future__ import annotations
+
+import re
+
+from shaperep.geometry.readers.polygons import RawMesh
+from shaperep.geometry.readers.text import (
+    UNTERMINATED,
+    ParseError,
+    clip,
+    decode,
+    ends_cleanly,
+    integer,
+    lines,
+    number,
+)
+
+_KEYWORD = re.compile(r"(ST)?(C)?(N)?(4)?(n)?OFF")
+
+
+def _is_int(token: str) -> bool:
+    return token.isascii() and token.lstrip("+-").isdigit()
+
+
+def read(raw: bytes) -> RawMesh:
+    """Parse an OFF file's bytes (see the module docstring)."""
+    text = decode(raw)
+    data = lines(text)
+    if not data:
+        raise ParseError("no data (only comments or blank lines)")
+    line, first = data[0]
+    match = _KEYWORD.fullmatch(first[0])
+    body = data[1:]
+    if match is None:
+        if len(first) in (2, 3) and all(_is_int(t) for t in first):
+            keyword, header = "OFF", first  # the keyword is optional in the spec
+        else:
+            raise ParseError(f"not an OFF file (first line should be OFF, got "
+                             f"{clip(' '.join(first), 40)!r})")
+    else:
+        keyword, header = first[0], first[1:]
+        if header and header[0].upper() == "BINARY":
+            raise ParseError(f"binary {keyword} files are not supported (only the text form)")
+    st, colour, normal, four, ndim = (bool(g) for g in match.groups()) if match else (False,) * 5
+    if ndim:
+        if not header:
+            if not body:
+                raise ParseError("no dimension line after nOFF (truncated file?)")
+            (line, header), body = body[0], body[1:]
+        dim = integer(header[0], line, "the dimension")
+        header = header[1:]
+        if dim != 3:
+            raise ParseError(f"line {line}: {keyword} vertices of dimension {dim}; shaperep "
+                             "reads 3-D meshes only")
+    if normal and four:
+        raise ParseError(f"{keyword}: normals of homogeneous (4D) vertices are not supported")
+    if not header:
+        if not body:
+            raise ParseError(f"no vertex/face counts after the {keyword} line (truncated file?)")
+        (line, header), body = body[0], body[1:]
+    if len(header) not in (2, 3) or not all(_is_int(t) for t in header):
+        raise ParseError(f"line {line}: cannot read vertex and face counts from "
+                         f"{clip(' '.join(header))!r} (expected NVertices NFaces NEdges)")
+    n_vertices, n_faces = (integer(t, line, "a count") for t in header[:2])
+    if n_vertices < 0 or n_faces < 0:
+        raise ParseError(f"line {line}: negative counts in the header ({n_vertices} "
+                         f"{n_faces})")
+    if len(body) < n_vertices + n_faces:
+        got_v = min(len(body), n_vertices)
+        got_f = max(len(body) - n_vertices, 0)
+        raise ParseError(f"header declares {n_vertices} vertices and {n_faces} faces but the "
+                         f"file ends after {got_v} vertices and {got_f} faces (truncated?)")
+    if len(body) > n_vertices + n_faces:
+        extra_line = body[n_vertices + n_faces][0]
+        raise ParseError(f"header declares {n_vertices} vertices and {n_faces} faces but the "
+                         f"file has {len(body) - n_vertices - n_faces} more data lines after "
+                         f"them (first: line {extra_line}); refusing to drop them")
+    coords = 4 if four else 3
+    layout = ["x y z w" if four else "x y z"] + (["nx ny nz"] if normal else []) + (
+        ["r g b [a]"] if colour else []) + (["s t"] if st else [])
+    widths = {coords + 3 * normal + c + 2 * st for c in ((3, 4) if colour else (0,))}
+    vertices = _vertices(body[:n_vertices], keyword, widths, " ".join(layout), coords)
+    polygons, where = _faces(body[n_vertices:], n_vertices)
+    notes = [] if ends_cleanly(text) else [UNTERMINATED]
+    return RawMesh.from_lists(vertices, polygons, where, unit="line", notes=notes)
+
+
+def _vertices(rows, keyword: str, widths: set[int], layout: str, coords: int) -> list:
+    vertices = []
+    first: tuple[int, int] | None = None
+    for line, toks in rows:
+        if len(toks) not in widths:
+            hint = ""
+            if all(_is_int(t) for t in toks) and int(toks[0]) in range(3, len(toks)):
+                hint = " (this looks like a face: does the header declare more vertices than " \
+                       "the file has?)"
+            expected = " or ".join(str(w) for w in sorted(widths))
+            raise ParseError(f"line {line}: a {keyword} vertex has {expected} values "
+                             f"({layout}), got {len(toks)}{hint}")
+        if first is None:
+            first = (len(toks), line)
+        elif len(toks) != first[0]:
+            raise ParseError(f"line {line}: a vertex with {len(toks)} values, but the one on "
+                             f"line {first[1]} has {first[0]}")
+        values = [number(t, line, "vertex coordinates") for t in toks]
+        if coords == 4:
+            w = values[3]
+            if w == 0.0:
+                raise ParseError(f"line {line}: homogeneous coordinate w = 0 (a point at "
+                                 "infinity)")
+            values = [values[0] / w, values[1] / w, values[2] / w]
+        vertices.append(values[:3])
+    return vertices
+
+
+def _faces(rows, n_vertices: int) -> tuple[list[list[int]], list[int]]:
+    polygons, where = [], []
+    extras: tuple[int, int] | None = None
+    for line, toks in rows:
+        if not _is_int(toks[0]):
+            raise ParseError(f"line {line}: expected a face (corner count, then indices), got "
+                             f"{clip(' '.join(toks))!r}; does the header declare fewer "
+                             f"vertices ({n_vertices}) than the file has?")
+        count = integer(toks[0], line, "a corner count")
+        corners = toks[1:1 + count]
+        if count < 0 or len(corners) != count:
+            raise ParseError(f"line {line}: face declares {count} corners but lists "
+                             f"{len(corners)} (truncated file?)")
+        colour = toks[1 + count:]
+        if len(colour) > 4:
+            raise ParseError(f"line {line}: {len(colour)} values after the face's {count} "
+                             "corners (a face colour has at most 4)")
+        if extras is None:
+            extras = (len(colour), line)
+        elif len(colour) != extras[0]:
+            raise ParseError(f"line {line}: a face with {len(colour)} colour values, but the "
+                             f"one on line {extras[1]} has {extras[0]}")
+        for t in colour:
+            number(t, line, "a face colour")
+        polygons.append([integer(t, line, "vertex index") for t in corners])
+        where.append(line)
+    return polygons, where

@@ -1,0 +1,122 @@
+"""STL, ASCII and binary, with the corners welded into shared vertices (announced).
+
+STL stores every triangle's three corners separately; corners with exactly equal coordinates
+are welded into one vertex (in order of first appearance), and the note says how many:
+``welded 240 corners into 42 vertices``. Nothing is welded by a tolerance: nearly equal corners
+stay apart (validation then reports the cracks they make).
+
+Which form: a file whose size is exactly 84 + 50·n bytes, n being the little-endian count at
+byte 80, is binary — even when its 80-byte header starts with ``solid``, as some exporters
+write — unless it is plain text; otherwise a file starting with ``solid`` is ASCII. ASCII is
+parsed by its grammar (``solid``, ``facet normal``, ``outer loop``, three ``vertex`` lines,
+``endloop``, ``endfacet``, ``endsolid``; keywords in any case; several solids in one file are
+merged); a facet with other than three vertices, a file that ends before ``endsolid`` and a
+binary file whose size does not match its count are errors. Normals and the binary attribute
+bytes are not used (the faces' corner order gives the orientation).
+
+Why hand-written: see docs/robustness.md (trimesh and meshio compared on the corpus).
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from shaperep.geometry.readers.polygons import RawMesh
+from shaperep.geometry.readers.text import ParseError, clip, decode, lines, number
+
+_BINARY = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
+_NOT_TEXT = re.compile(rb"[\x00-\x08\x0e-\x1f\x7f-\xff]")
+
+
+def read(raw: bytes) -> RawMesh:
+    """Parse an STL file's bytes (see the module docstring)."""
+    looks_ascii = raw.lstrip()[:5].lower() == b"solid"
+    if len(raw) >= 84:
+        count = int(np.frombuffer(raw, "<u4", 1, 80)[0])
+        if 84 + 50 * count == len(raw) and not (looks_ascii and not _NOT_TEXT.search(raw)):
+            return _binary(raw, count)
+        if not looks_ascii:
+            raise ParseError(f"not an STL file: a binary STL declaring {count} triangles has "
+                             f"{84 + 50 * count} bytes, this one has {len(raw)} (truncated or "
+                             "damaged?), and it does not start with 'solid' (ASCII STL)")
+    elif not looks_ascii:
+        raise ParseError(f"not an STL file ({len(raw)} bytes: too short for binary STL, and "
+                         "no 'solid' line)")
+    return _ascii(raw)
+
+
+def _binary(raw: bytes, count: int) -> RawMesh:
+    if count == 0:
+        raise ParseError("binary STL with 0 triangles")
+    facets = np.frombuffer(raw, _BINARY, count, 84)
+    corners = facets["corners"].reshape(-1, 3).astype(np.float64)
+    return _weld(corners, np.arange(count), "facet")
+
+
+_FACET = ("facet", "outer", "vertex", "endloop", "endfacet")
+
+
+def _ascii(raw: bytes) -> RawMesh:
+    rows = lines(decode(raw), comment=None)
+    corners: list[list[float]] = []
+    where: list[int] = []
+    i = 0
+
+    def expect(words: tuple[str, ...], size: int | None = None) -> tuple[int, list[str]]:
+        nonlocal i
+        if i >= len(rows):
+            raise ParseError(f"the file ends before {' '.join(words)!r} (truncated file?)")
+        line, toks = rows[i]
+        low = [t.lower() for t in toks[:len(words)]]
+        if low != list(words) or (size is not None and len(toks) != size):
+            raise ParseError(f"line {line}: expected {' '.join(words)!r}"
+                             f"{'' if size is None else f' with {size - len(words)} numbers'}, "
+                             f"got {clip(' '.join(toks))!r}")
+        i += 1
+        return line, toks
+
+    solids = 0
+    while i < len(rows):
+        expect(("solid",))
+        solids += 1
+        while i < len(rows) and rows[i][1][0].lower() == "facet":
+            line, toks = expect(("facet", "normal"), 5)
+            for t in toks[2:]:
+                number(t, line, "the facet normal")
+            expect(("outer", "loop"), 2)
+            n = 0
+            while i < len(rows) and rows[i][1][0].lower() == "vertex":
+                vline, vtoks = expect(("vertex",), 4)
+                corners.append([number(t, vline, "vertex coordinates") for t in vtoks[1:]])
+                n += 1
+            if n != 3:
+                raise ParseError(f"line {line}: a facet with {n} vertices (STL facets are "
+                                 "triangles)")
+            expect(("endloop",), 1)
+            expect(("endfacet",), 1)
+            where.append(line)
+        if i >= len(rows):
+            raise ParseError("the file ends before 'endsolid' (truncated file?)")
+        expect(("endsolid",))
+    if not corners:
+        raise ParseError(f"no facets in {solids} solid{'s' if solids != 1 else ''}")
+    return _weld(np.array(corners, dtype=np.float64), np.array(where), "line")
+
+
+def _weld(corners: np.ndarray, where: np.ndarray, unit: str) -> RawMesh:
+    """Merge exactly equal corners (first appearance order) into vertices."""
+    bad = ~np.isfinite(corners).all(axis=1)
+    if bad.any():
+        raise ParseError(f"{unit} {int(where[np.flatnonzero(bad)[0] // 3])}: a corner has NaN or "
+                         f"infinite coordinates ({int(bad.sum())} such corners)")
+    _, first, inverse = np.unique(corners, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    vertices = corners[first[order]]
+    faces = rank[inverse.ravel()]
+    note = f"welded {len(corners)} corners into {len(vertices)} vertices"
+    return RawMesh(vertices, np.full(len(where), 3, dtype=np.int64), faces.astype(np.int64),
+                   where, unit=unit, notes=[note])
