@@ -17,6 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse
+
 from shaperep.geometry.procedural import icosphere
 
 ERROR, RESULT = "error", "result"
@@ -58,6 +60,33 @@ def write_ply(path: Path, v: np.ndarray, f: np.ndarray, binary: bool = False) ->
     faces["n"], faces["i"] = 3, f
     path.write_bytes(("\n".join(header) + "\n").encode() + v.astype("<f8").tobytes()
                      + faces.tobytes())
+    return path
+
+
+def write_stl(path: Path, v: np.ndarray, f: np.ndarray, binary: bool = False,
+              header: bytes = b"binary STL written by tests/corpus.py") -> Path:
+    """ASCII or binary STL: every triangle's corners written out (no shared vertices)."""
+    v = np.asarray(v, dtype=np.float64)
+    f = np.asarray(f, dtype=np.int64)
+    if binary:
+        facets = np.zeros(len(f), dtype=[("n", "<f4", (3,)), ("c", "<f4", (3, 3)), ("a", "<u2")])
+        facets["c"] = v[f]
+        path.write_bytes(header.ljust(80, b" ")[:80] + np.uint32(len(f)).tobytes()
+                         + facets.tobytes())
+        return path
+    lines = ["solid corpus"]
+    for tri in f:
+        lines += ["  facet normal 0 0 0", "    outer loop"]
+        lines += [f"      vertex {float(x)!r} {float(y)!r} {float(z)!r}" for x, y, z in v[tri]]
+        lines += ["    endloop", "  endfacet"]
+    path.write_text("\n".join([*lines, "endsolid corpus"]) + "\n")
+    return path
+
+
+def write_mat(path: Path, **variables) -> Path:
+    import scipy.io
+
+    scipy.io.savemat(path, variables)
     return path
 
 
@@ -442,3 +471,359 @@ CASES: tuple[Case, ...] = (
     Case("quads-obj", "OBJ with quads and v/vt indices: split into triangles",
          _quad_obj, RESULT, "n_faces         18"),
 )
+
+
+# --------------------------------------------------------------------------- readers (issue 10)
+# Encodings, line ends, polygons, OFF variants and header/body mismatches, PLY layouts, STL,
+# .mat variants, indices that do not fit, and paths that are not mesh files.
+
+
+def l_prism() -> tuple[np.ndarray, list[list[int]]]:
+    """An L-shaped prism: two non-convex hexagon caps (a fan from corner 0 folds them) and six
+    quad sides; 12 vertices, closed."""
+    ring = [(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)]
+    v = np.array([[x, y, z] for z in (0.0, 1.5) for x, y in ring], dtype=float)
+    faces = [[5, 4, 3, 2, 1, 0], [6, 7, 8, 9, 10, 11]]
+    faces += [[i, (i + 1) % 6, 6 + (i + 1) % 6, 6 + i] for i in range(6)]
+    return v, faces
+
+
+def quad_cube(bend: float = 0.0) -> tuple[np.ndarray, list[list[int]]]:
+    """A cube of 8 vertices and 6 quads; ``bend`` lifts one corner along the diagonal (the
+    three quads around it are then not planar)."""
+    v = np.array([[x, y, z] for z in (0, 1) for y in (0, 1) for x in (0, 1)], dtype=float)
+    v[7] += bend
+    faces = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]]
+    return v, faces
+
+
+def _polygon_obj(name: str, shape, mangle: Callable[[str], str] = lambda text: text):
+    def build(d: Path) -> Path:
+        v, faces = shape()
+        lines = [f"v {float(x)!r} {float(y)!r} {float(z)!r}" for x, y, z in v]
+        lines += ["f " + " ".join(str(i + 1) for i in face) for face in faces]
+        path = d / name
+        path.write_text(mangle("\n".join(lines) + "\n"))
+        return path
+    return build
+
+
+def _polygon_ply(name: str, shape, index_name: str = "vertex_indices") -> Callable:
+    def build(d: Path) -> Path:
+        v, faces = shape()
+        header = ["ply", "format ascii 1.0", "comment quads", f"element vertex {len(v)}",
+                  "property float x", "property float y", "property float z",
+                  f"element face {len(faces)}", f"property list uchar uint {index_name}",
+                  "end_header"]
+        body = [f"{float(x)!r} {float(y)!r} {float(z)!r}" for x, y, z in v]
+        body += [f"{len(face)} " + " ".join(map(str, face)) for face in faces]
+        path = d / name
+        path.write_text("\n".join(header + body) + "\n")
+        return path
+    return build
+
+
+def _bytes_of(writer, shape=sphere, **kwargs) -> Callable[[Path], bytes]:
+    """The bytes a corpus writer produces for ``shape`` (written to a scratch file)."""
+    def make(d: Path) -> bytes:
+        scratch = d / f"scratch{writer.__name__[-4:].replace('_', '.')}"
+        data = writer(scratch, *shape(), **kwargs).read_bytes()
+        scratch.unlink()
+        return data
+    return make
+
+
+def _variant(name: str, source: Callable[[Path], bytes], change: Callable[[bytes], bytes]):
+    def build(d: Path) -> Path:
+        path = d / name
+        path.write_bytes(change(source(d)))
+        return path
+    return build
+
+
+def _lines(change: Callable[[list[str]], list[str]]) -> Callable[[bytes], bytes]:
+    return lambda data: ("\n".join(change(data.decode().splitlines())) + "\n").encode()
+
+
+def _off_variant(keyword: str, extra: str = "", scale_w: float | None = None):
+    """The sphere as OFF with another keyword and ``extra`` values on every vertex line (and
+    homogeneous coordinates multiplied by ``scale_w`` for 4OFF)."""
+    def change(lines: list[str]) -> list[str]:
+        n = int(lines[1].split()[0])
+        out = [keyword, *([] if "n" not in keyword[:-3] else ["3"]), lines[1]]
+        for row in lines[2:2 + n]:
+            if scale_w is not None:
+                xyz = [repr(float(t) * scale_w) for t in row.split()]
+                row = " ".join([*xyz, repr(scale_w)])
+            out.append(f"{row} {extra}".rstrip())
+        return out + lines[2 + n:]
+    return _lines(change)
+
+
+def _off_counts(vertices: int, faces: int):
+    return _lines(lambda lines: [lines[0], f"{vertices} {faces} 0", *lines[2:]])
+
+
+def _replace_last_face(text: str):
+    return _lines(lambda lines: [*lines[:-1], text])
+
+
+def _ply_ascii_header(change: Callable[[str], str]) -> Callable[[bytes], bytes]:
+    def edit(data: bytes) -> bytes:
+        head, sep, body = data.partition(b"end_header\n")
+        return change(head.decode()).encode() + sep + body
+    return edit
+
+
+def _ply_extras(d: Path) -> Path:
+    """Extra vertex properties (normals, uchar colours), a texture-coordinate list before
+    vertex_indices and an extra element (edges) after the faces."""
+    v, f = sphere()
+    header = ["ply", "format ascii 1.0", "obj_info extras", f"element vertex {len(v)}",
+              "property double x", "property double y", "property double z",
+              "property float nx", "property float ny", "property float nz",
+              "property uchar red", "property uchar green", "property uchar blue",
+              f"element face {len(f)}", "property list uchar float texcoord",
+              "property list uchar int vertex_indices", "property uchar flags",
+              "element edge 2", "property int vertex1", "property int vertex2", "end_header"]
+    body = [f"{float(x)!r} {float(y)!r} {float(z)!r} 0 0 1 255 128 0" for x, y, z in v]
+    body += [f"6 0 0 1 0 0 1 3 {a} {b} {c} 7" for a, b, c in f]
+    body += ["0 1", "1 2"]
+    path = d / "extras.ply"
+    path.write_text("\n".join(header + body) + "\n")
+    return path
+
+
+def _mat(name: str, **make) -> Callable[[Path], Path]:
+    """A .mat file of the sphere; each keyword is a function (v, f) → the variable's value."""
+    def build(d: Path) -> Path:
+        v, f = sphere()
+        return write_mat(d / name, **{k: fn(v, f) for k, fn in make.items()})
+    return build
+
+
+def _mat_v73(d: Path) -> Path:
+    path = d / "v73.mat"
+    text = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Mon Jan  1 00:00:00 2024 HDF5"
+    path.write_bytes(text.ljust(116) + bytes(8) + b"\x00\x02IM" + bytes(512))
+    return path
+
+
+def _directory(d: Path) -> Path:
+    (d / "folder.obj").mkdir()
+    return d / "folder.obj"
+
+
+def _fifo(d: Path) -> Path:
+    import os
+
+    os.mkfifo(d / "pipe.obj")
+    return d / "pipe.obj"
+
+
+def _symlink(name: str, target: str) -> Callable[[Path], Path]:
+    def build(d: Path) -> Path:
+        (d / name).symlink_to(target)
+        return d / name
+    return build
+
+
+def _through_file(d: Path) -> Path:
+    write_obj(d / "mesh.obj", *sphere())
+    return d / "mesh.obj" / "inner.obj"
+
+
+def _utf16(data: bytes, bom: bool = True) -> bytes:
+    return data.decode().encode("utf-16" if bom else "utf-16-le")
+
+
+STL_WELD = "welded 240 corners into 42 vertices"
+
+READER_CASES: tuple[Case, ...] = (
+    # 1. readers that changed the geometry silently
+    Case("utf8-bom-obj", "OBJ starting with a UTF-8 byte-order mark (Windows tools)",
+         _variant("bom.obj", _bytes_of(write_obj), lambda b: b"\xef\xbb\xbf" + b), RESULT,
+         "n_vertices      42"),
+    Case("utf8-bom-off", "OFF starting with a UTF-8 byte-order mark",
+         _variant("bom.off", _bytes_of(write_off), lambda b: b"\xef\xbb\xbf" + b), RESULT,
+         "n_faces         80"),
+    Case("utf16-obj", "OBJ saved as UTF-16 with a byte-order mark",
+         _variant("utf16.obj", _bytes_of(write_obj), _utf16), RESULT, "n_vertices      42"),
+    Case("utf16-no-bom", "OBJ saved as UTF-16 without a byte-order mark",
+         _variant("utf16nobom.obj", _bytes_of(write_obj), lambda b: _utf16(b, bom=False)),
+         ERROR, "UTF-16 text without a byte-order mark"),
+    Case("crlf-tabs-obj", "OBJ with \\r\\n line ends and tabs between the numbers",
+         _variant("crlf.obj", _bytes_of(write_obj),
+                  lambda b: b.replace(b" ", b"\t").replace(b"\n", b"\r\n")), RESULT,
+         "n_vertices      42"),
+    Case("cr-only-ply", "ASCII PLY with lone \\r line ends (classic Mac)",
+         _variant("cr.ply", _bytes_of(write_ply), lambda b: b.replace(b"\n", b"\r")), RESULT,
+         "n_faces         80"),
+    Case("obj-vn-negative", "OBJ faces as v//vn with negative (relative) indices",
+         _variant("relative.obj", _bytes_of(write_obj), _lines(lambda ls: [
+             *[ln for ln in ls if ln.startswith("v ")], "vn 0 0 1",
+             *["f " + " ".join(f"{int(i) - 43}//1" for i in ln.split()[1:])
+               for ln in ls if ln.startswith("f ")]])), RESULT, "n_faces         80"),
+    Case("obj-continuation", "OBJ face lines continued with a trailing backslash",
+         _variant("continued.obj", _bytes_of(write_obj), _lines(lambda ls: [
+             ln.replace(" ", " \\\n", 1) if ln.startswith("f ") else ln for ln in ls])),
+         RESULT, "n_faces         80"),
+    Case("nonconvex-polygons", "an L-shaped prism: non-convex hexagon caps (a fan from corner 0 "
+         "folds them) and quad sides", _polygon_obj("lprism.obj", l_prism), RESULT,
+         "split 8 polygons (4 to 6 corners)"),
+    Case("nonplanar-quads", "a cube of quads with one corner lifted (three bent quads)",
+         _polygon_obj("bent.obj", lambda: quad_cube(0.2)), RESULT, "3 not planar"),
+    Case("self-intersecting-polygon", "a bow-tie quad (its edges cross)",
+         _raw("bowtie_quad.obj", "v 0 0 0\nv 2 2 0\nv 2 0 0\nv 0 1 0\nf 1 2 3 4\n"), ERROR,
+         "crosses itself"),
+    Case("polygon-repeats-vertex", "a quad listing one vertex twice",
+         _raw("repeatquad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3 2\n"), ERROR,
+         "the polygon repeats vertex 1"),
+    Case("ply-quads-vertex-index", "PLY quad faces in a list named vertex_index",
+         _polygon_ply("quads.ply", quad_cube, "vertex_index"), RESULT, "split 6 polygons"),
+    Case("ply-extra-elements", "PLY with normals, colours, a texcoord list before vertex_indices, "
+         "a face flag and an edge element", _ply_extras, RESULT, "n_faces         80"),
+    Case("off-fewer-faces-declared", "OFF whose header declares 79 of its 80 faces",
+         _variant("short_header.off", _bytes_of(write_off), _off_counts(42, 79)), ERROR,
+         "1 more data lines after them"),
+    Case("off-fewer-vertices-declared", "OFF header: 41 vertices and 81 faces (the file has "
+         "42 and 80)", _variant("shifted.off", _bytes_of(write_off), _off_counts(41, 81)),
+         ERROR, "does the header declare fewer vertices (41) than the file has?"),
+    Case("off-more-vertices-declared", "OFF header: 43 vertices and 79 faces",
+         _variant("shifted2.off", _bytes_of(write_off), _off_counts(43, 79)), ERROR,
+         "does the header declare more vertices than the file has?"),
+    Case("coff", "COFF: RGBA colours on every vertex line",
+         _variant("colours.off", _bytes_of(write_off), _off_variant("COFF", "255 0 0 255")),
+         RESULT, "n_vertices      42"),
+    Case("4off", "4OFF: homogeneous coordinates with w = 2 (divided by w)",
+         _variant("homog.off", _bytes_of(write_off), _off_variant("4OFF", scale_w=2.0)),
+         RESULT, "n_vertices      42"),
+    Case("stcnoff", "STCNOFF: normal, colour and texture coordinates on every vertex line",
+         _variant("all.off", _bytes_of(write_off),
+                  _off_variant("STCNOFF", "0 0 1 1 0 0 1 0.5 0.5")), RESULT,
+         "n_vertices      42"),
+    Case("noff-dimension-3", "nOFF with dimension 3 on the next line",
+         _variant("ndim.off", _bytes_of(write_off), _off_variant("nOFF")), RESULT,
+         "n_vertices      42"),
+    Case("noff-dimension-2", "nOFF with 2-D vertices",
+         _raw("flat2d.off", "nOFF\n2\n3 1 0\n0 0\n1 0\n0 1\n3 0 1 2\n"), ERROR,
+         "vertices of dimension 2"),
+    Case("off-binary", "OFF BINARY", _raw("binary.off", b"OFF BINARY\n" + bytes(40)), ERROR,
+         "binary OFF files are not supported"),
+    Case("off-colours-without-c", "plain OFF with colours on the vertex lines (header/body "
+         "mismatch)", _variant("nocolourkey.off", _bytes_of(write_off),
+                               _off_variant("OFF", "1 0 0")), ERROR,
+         "a vertex of OFF has 3 values (x y z), got 6"),
+    Case("off-face-colour-mismatch", "OFF where one face line has a colour and the others none",
+         _variant("facecolour.off", _bytes_of(write_off), _replace_last_face("3 39 40 41 5")),
+         ERROR, "colour values, but the one on line"),
+    Case("unterminated-last-line", "OBJ whose last line has no line break (cut short?)",
+         _variant("nonl.obj", _bytes_of(write_obj), lambda b: b.rstrip(b"\n")), RESULT,
+         "the last line has no line break"),
+    Case("obj-unknown-statement", "OBJ with an unknown statement (skipped, announced)",
+         _variant("unknown.obj", _bytes_of(write_obj), lambda b: b"vc 1 0 0\n" + b), RESULT,
+         "skipped 1 line with unknown statements (vc; first on line 1)"),
+    Case("obj-vertex-layout-changes", "OBJ where one vertex line has a 4th value (a number "
+         "split in two?)", _variant("layout.obj", _bytes_of(write_obj), _lines(lambda ls: [
+             "v 0 0 0", "v 1 0 0 1.5", *ls])), ERROR, "every vertex line must have the same"),
+    # 2. readers that crashed
+    Case("obj-huge-index", "an OBJ face index of 99999999999999999999",
+         _raw("hugeidx.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999\n"), ERROR,
+         "does not fit a 64-bit integer"),
+    Case("off-huge-index", "an OFF face index of 99999999999999999999",
+         _variant("hugeidx.off", _bytes_of(write_off),
+                  _replace_last_face("3 1 2 99999999999999999999")), ERROR,
+         "does not fit a 64-bit integer"),
+    Case("ply-huge-index", "an ASCII PLY face index of 99999999999999999999",
+         _variant("hugeidx.ply", _bytes_of(write_ply),
+                  _replace_last_face("3 1 2 99999999999999999999")), ERROR,
+         "does not fit a 64-bit integer"),
+    Case("ply-negative-count", "PLY element face -80",
+         _variant("negcount.ply", _bytes_of(write_ply, binary=True),
+                  _ply_ascii_header(lambda h: h.replace("face 80", "face -80"))), ERROR,
+         "negative count (-80)"),
+    Case("ply-huge-count", "binary PLY declaring 10¹² vertices",
+         _variant("hugecount.ply", _bytes_of(write_ply, binary=True),
+                  _ply_ascii_header(lambda h: h.replace("vertex 42", "vertex 1000000000000"))),
+         ERROR, "declares 1000000000000 rows"),
+    Case("ply-trailing-data", "binary PLY with bytes left after the declared elements",
+         _variant("trailing.ply", _bytes_of(write_ply, binary=True), lambda b: b + b"\x01" * 9),
+         ERROR, "9 bytes after the last element"),
+    Case("mat-vt", "MATLAB V and 1-based T", _mat("vt.mat", V=lambda v, f: v,
+                                                  T=lambda v, f: f + 1), RESULT,
+         "n_vertices      42"),
+    Case("mat-tosca-struct", "MATLAB TOSCA struct surface with X, Y, Z, TRIV",
+         _mat("tosca.mat", surface=lambda v, f: {"X": v[:, 0], "Y": v[:, 1], "Z": v[:, 2],
+                                                 "TRIV": f + 1}), RESULT, "n_faces         80"),
+    Case("mat-cell-array", "MATLAB V as a cell array",
+         _mat("cell.mat", V=lambda v, f: np.array(list(v.T), dtype=object),
+              T=lambda v, f: f + 1), ERROR, "V is a cell array"),
+    Case("mat-sparse", "MATLAB V as a sparse matrix",
+         _mat("sparse.mat", V=lambda v, f: scipy.sparse.csr_matrix(v),
+              T=lambda v, f: f + 1), ERROR, "V is a sparse matrix"),
+    Case("mat-zero-based", "MATLAB T with 0-based indices",
+         _mat("zerobased.mat", V=lambda v, f: v, T=lambda v, f: f), ERROR,
+         "looks 0-based (smallest index 0); .mat meshes use MATLAB's 1-based indices"),
+    Case("mat-transposed", "MATLAB V stored as 3×n",
+         _mat("transposed.mat", V=lambda v, f: v.T, T=lambda v, f: f + 1), ERROR,
+         "V must be n×3, got 3×42 (transposed?"),
+    Case("mat-tosca-missing-field", "TOSCA struct without Z",
+         _mat("noz.mat", surface=lambda v, f: {"X": v[:, 0], "Y": v[:, 1], "TRIV": f + 1}),
+         ERROR, "has no field Z"),
+    Case("mat-tosca-lengths", "TOSCA struct whose X, Y, Z differ in length",
+         _mat("lengths.mat", surface=lambda v, f: {"X": v[:, 0], "Y": v[:-1, 1], "Z": v[:, 2],
+                                                   "TRIV": f + 1}), ERROR,
+         "different lengths (42, 41, 42)"),
+    Case("mat-huge-index", "MATLAB T holding 1e20",
+         _mat("hugeT.mat", V=lambda v, f: v, T=lambda v, f: np.where(f == 0, 1e20, f + 1.0)),
+         ERROR, "outside [1, 42]"),
+    Case("mat-v73", "a MATLAB v7.3 (HDF5) file", _mat_v73, ERROR, "save it with -v7"),
+    # 4. paths and the file system
+    Case("directory", "a directory named like a mesh file", _directory, ERROR,
+         "is a directory, not a mesh file"),
+    Case("fifo", "a named pipe (FIFO): must not hang", _fifo, ERROR, "named pipe (FIFO)"),
+    Case("symlink-loop", "a symbolic link to itself", _symlink("loop.obj", "loop.obj"), ERROR,
+         "symbolic link loop"),
+    Case("broken-symlink", "a symbolic link to a missing file",
+         _symlink("dangling.obj", "missing.obj"), ERROR, "broken symbolic link"),
+    Case("path-through-file", "a path that goes through a file (mesh.obj/inner.obj)",
+         _through_file, ERROR, "part of the path is a file"),
+    Case("missing-file", "a mesh path that does not exist",
+         lambda d: d / "nowhere" / "gone.obj", ERROR, "no such file (looked for"),
+    # 9. STL
+    Case("stl-ascii", "ASCII STL (corners welded)",
+         lambda d: write_stl(d / "ascii.stl", *sphere()), RESULT, STL_WELD),
+    Case("stl-binary", "binary STL (corners welded)",
+         lambda d: write_stl(d / "binary.stl", *sphere(), binary=True), RESULT, STL_WELD),
+    Case("stl-binary-solid-header", "binary STL whose header starts with 'solid' (as some "
+         "exporters write)", lambda d: write_stl(d / "solidheader.stl", *sphere(), binary=True,
+                                                 header=b"solid exported"), RESULT, STL_WELD),
+    Case("stl-binary-truncated", "binary STL cut short",
+         lambda d: _cut(write_stl(d / "cut.stl", *sphere(), binary=True), 0.8), ERROR,
+         "truncated or damaged"),
+    Case("stl-ascii-truncated", "ASCII STL without its endsolid line",
+         _variant("noend.stl", _bytes_of(write_stl), lambda b: b.replace(b"endsolid corpus\n",
+                                                                          b"")), ERROR,
+         "the file ends before"),
+    Case("stl-quad-facet", "ASCII STL facet with four vertices",
+         _variant("quadfacet.stl", _bytes_of(write_stl),
+                  lambda b: b.replace(b"endloop", b"vertex 0 0 0\n    endloop", 1)), ERROR,
+         "a facet with 4 vertices (STL facets are triangles)"),
+    Case("stl-nan", "binary STL with a NaN corner",
+         lambda d: write_stl(d / "nan.stl", *_set(*sphere(), vertex=3, value=np.nan),
+                             binary=True), ERROR, "NaN or infinite"),
+    # scale (checked in the core; here the inputs)
+    Case("tiny-scale-1e-10", "the sphere scaled by 1e-10",
+         _mesh("tiny10.obj", lambda: sphere(1, 1e-10)), RESULT, ""),
+)
+
+#: Cases whose expected outcome needs a change outside the readers (see docs/robustness.md).
+PENDING: dict[str, str] = {
+    "huge-scale-1e300": "the core's scale check (float64 overflow) is not on this branch",
+}
+PENDING_CASES: tuple[Case, ...] = (
+    Case("huge-scale-1e300", "the sphere scaled by 1e300 (areas overflow float64)",
+         _mesh("huge300.obj", lambda: sphere(1, 1e300)), ERROR, "overflow"),
+)
+
+CASES = CASES + READER_CASES + PENDING_CASES

@@ -33,6 +33,7 @@ from shaperep.geometry.readers.text import (
 )
 
 _KEYWORD = re.compile(r"(ST)?(C)?(N)?(4)?(n)?OFF")
+_BINARY = re.compile(rb"(?:\xef\xbb\xbf)?\s*((?:ST)?C?N?4?n?OFF)[ \t]+BINARY\b")
 
 
 def _is_int(token: str) -> bool:
@@ -41,6 +42,10 @@ def _is_int(token: str) -> bool:
 
 def read(raw: bytes) -> RawMesh:
     """Parse an OFF file's bytes (see the module docstring)."""
+    binary = _BINARY.match(raw)
+    if binary:
+        raise ParseError(f"binary {binary.group(1).decode()} files are not supported (only "
+                         "the text form)")
     text = decode(raw)
     data = lines(text)
     if not data:
@@ -112,7 +117,7 @@ def _vertices(rows, keyword: str, widths: set[int], layout: str, coords: int) ->
                 hint = " (this looks like a face: does the header declare more vertices than " \
                        "the file has?)"
             expected = " or ".join(str(w) for w in sorted(widths))
-            raise ParseError(f"line {line}: a {keyword} vertex has {expected} values "
+            raise ParseError(f"line {line}: a vertex of {keyword} has {expected} values "
                              f"({layout}), got {len(toks)}{hint}")
         if first is None:
             first = (len(toks), line)

@@ -82,15 +82,18 @@ def read(raw: bytes) -> RawMesh:
 
 
 def _header_lines(raw: bytes) -> tuple[list[str], int]:
-    if not raw.startswith(b"ply"):
+    """Header lines and where the data starts; lines end as the magic line does (``\\n``,
+    ``\\r\\n`` or a lone ``\\r``)."""
+    eol = next((e for e in (b"\r\n", b"\n", b"\r") if raw.startswith(b"ply" + e)), None)
+    if eol is None:
         raise ParseError("not a PLY file (no 'ply' magic line)")
     out, pos = [], 0
     while True:
-        end = raw.find(b"\n", pos)
+        end = raw.find(eol, pos)
         if end < 0:
             raise ParseError("no 'end_header' line (not a PLY file, or truncated header)")
-        line = raw[pos:end].rstrip(b"\r")
-        pos = end + 1
+        line = raw[pos:end]
+        pos = end + len(eol)
         try:
             text = line.decode("ascii")
         except UnicodeDecodeError:

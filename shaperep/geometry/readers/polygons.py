@@ -100,9 +100,9 @@ def _note(sizes: np.ndarray, triangles: int, deviation: np.ndarray) -> str:
             f"their best-fit planes ({triangles} faces in all)")
     bent = deviation > PLANAR_TOLERANCE
     if bent.any():
-        note += (f"; {int(bent.sum())} of them are not planar (corners up to "
-                 f"{100 * float(deviation.max()):.2g}% of their size off the plane), so the "
-                 "split is one of several possible surfaces")
+        note += (f"; {int(bent.sum())} not planar (corners up to "
+                 f"{100 * float(deviation.max()):.2g}% of their size off the plane: the split "
+                 "is one of several possible surfaces)")
     return note
 
 

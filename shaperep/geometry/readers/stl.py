@@ -71,9 +71,10 @@ def _ascii(raw: bytes) -> RawMesh:
         line, toks = rows[i]
         low = [t.lower() for t in toks[:len(words)]]
         if low != list(words) or (size is not None and len(toks) != size):
-            raise ParseError(f"line {line}: expected {' '.join(words)!r}"
-                             f"{'' if size is None else f' with {size - len(words)} numbers'}, "
-                             f"got {clip(' '.join(toks))!r}")
+            numbers = f" and {size - len(words)} numbers" if size and size > len(words) + 1 \
+                else ""
+            raise ParseError(f"line {line}: expected {' '.join(words)!r}{numbers}, got "
+                             f"{clip(' '.join(toks))!r}")
         i += 1
         return line, toks
 
