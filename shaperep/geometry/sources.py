@@ -65,10 +65,11 @@ def load_mesh(
     elif spec_text in catalog.registry_names():
         if os.path.lexists(spec_text):
             what = describe_path(spec_text) or "is a file without a mesh extension"
+            what = what.removesuffix(", not a mesh file").removeprefix("is ")
             warnings.warn(f"{spec_text}: using the registry mesh {spec_text!r}; the path "
-                          f"{show(os.path.abspath(spec_text))} in the working directory "
-                          f"{what.removeprefix('is ')} (give a file path with a mesh "
-                          "extension to read a file)", MeshWarning, stacklevel=2)
+                          f"{show(os.path.abspath(spec_text))} in the working directory is not "
+                          f"a mesh file ({what}; give a file path with a mesh extension to "
+                          "read a file)", MeshWarning, stacklevel=2)
         path, scale = catalog.fetch_mesh(spec_text)
         vertices, faces, read_notes = read_mesh_file(path)
         name = spec_text

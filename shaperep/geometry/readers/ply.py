@@ -18,6 +18,7 @@ the corpus are in docs/robustness.md.
 from __future__ import annotations
 
 import codecs
+import re
 import struct
 from dataclasses import dataclass, field
 
@@ -84,9 +85,10 @@ def read(raw: bytes) -> RawMesh:
 def _header_lines(raw: bytes) -> tuple[list[str], int]:
     """Header lines and where the data starts; lines end as the magic line does (``\\n``,
     ``\\r\\n`` or a lone ``\\r``)."""
-    eol = next((e for e in (b"\r\n", b"\n", b"\r") if raw.startswith(b"ply" + e)), None)
-    if eol is None:
+    magic = re.match(rb"ply[ \t]*(\r\n|\n|\r)", raw)
+    if magic is None:
         raise ParseError("not a PLY file (no 'ply' magic line)")
+    eol = magic.group(1)
     out, pos = [], 0
     while True:
         end = raw.find(eol, pos)

@@ -19,6 +19,7 @@ Why hand-written: see docs/robustness.md (trimesh and meshio compared on the cor
 
 from __future__ import annotations
 
+import codecs
 import re
 
 import numpy as np
@@ -27,11 +28,14 @@ from shaperep.geometry.readers.polygons import RawMesh
 from shaperep.geometry.readers.text import ParseError, clip, decode, lines, number
 
 _BINARY = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
+_BOMS = (codecs.BOM_UTF8, codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)
 _NOT_TEXT = re.compile(rb"[\x00-\x08\x0e-\x1f\x7f-\xff]")
 
 
 def read(raw: bytes) -> RawMesh:
     """Parse an STL file's bytes (see the module docstring)."""
+    if raw.startswith(_BOMS):  # text with a byte-order mark: ASCII STL in some encoding
+        return _ascii(raw)
     looks_ascii = raw.lstrip()[:5].lower() == b"solid"
     if len(raw) >= 84:
         count = int(np.frombuffer(raw, "<u4", 1, 80)[0])
