@@ -11,6 +11,18 @@ from shaperep.geometry.mesh import Mesh
 from shaperep.geometry.sources import load_mesh
 
 REPO = Path(__file__).resolve().parents[1]
+
+try:  # property-based tests (tests/test_fuzz_readers.py): a fixed budget in CI, more on demand
+    from hypothesis import HealthCheck, settings
+
+    _FUZZ = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow]}
+    settings.register_profile("ci", max_examples=150, derandomize=True, database=None,
+                              **_FUZZ)
+    settings.register_profile("long", max_examples=7500, derandomize=False, database=None,
+                              print_blob=True, **_FUZZ)
+    settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+except ImportError:  # hypothesis is in the test extra; without it those tests are skipped
+    pass
 DEFAULT_MIRROR = REPO.parent / "shared" / "meshes"
 
 

@@ -827,3 +827,77 @@ PENDING_CASES: tuple[Case, ...] = (
 )
 
 CASES = CASES + READER_CASES + PENDING_CASES
+
+
+# --------------------------------------------------------------------------- the docs table
+
+
+def _run(argv: list[str]) -> tuple[int, str, str]:
+    import contextlib
+    import io
+    import warnings
+
+    from shaperep.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with warnings.catch_warnings(), contextlib.redirect_stdout(out), \
+            contextlib.redirect_stderr(err):
+        warnings.simplefilter("always")
+        rc = main(argv)
+    return rc, out.getvalue(), err.getvalue()
+
+
+def outcome(case: Case, directory: Path) -> str:
+    """What the CLI does with ``case`` (the last column of docs/robustness.md's table)."""
+    import json
+
+    from shaperep import registry
+
+    path = str(case.build(directory))
+    short = lambda text: text.replace(str(directory) + "/", "").strip()  # noqa: E731
+    params = [o for o in case.options if "=" in o]
+    mesh_options = [o for o in case.options if o != "--param" and o not in params]
+    rc, _, err = _run(["info", path, *mesh_options])
+    lines = err.splitlines()
+    if rc != 0:
+        error = next(ln for ln in lines if ln.startswith("shaperep: error: "))
+        return f"error: `{short(error.removeprefix('shaperep: error: '))}`"
+    warns = [short(ln.removeprefix("shaperep: warning: "))
+             for ln in lines if ln.startswith("shaperep: warning: ")]
+    good, bad = [], []
+    for method in registry.names():
+        argv = ["mse", path, "--method", method, "--k", str(case.k), "--json", *mesh_options]
+        declared = {q.name for q in registry.get(method).parameters}
+        argv += [x for p in params if p.split("=")[0] in declared for x in ("--param", p)]
+        rc, out, err = _run(argv)
+        if rc == 0 and all(np.isfinite(v) for v in json.loads(out).values()
+                           if isinstance(v, float)):
+            good.append(method)
+        else:
+            message = next(ln for ln in err.splitlines() if ln.startswith("shaperep: error: "))
+            bad.append(f"{method}: error `{short(message.removeprefix('shaperep: error: '))}`")
+    text = "result" + (f" (warning: {'; '.join(warns)})" if warns else "")
+    if good:
+        text += f"; finite scores for {', '.join(good)}"
+    return "; ".join([text, *bad]).replace("|", "\\|")
+
+
+def markdown_table() -> str:
+    """The corpus table of docs/robustness.md, regenerated: ``python tests/corpus.py``."""
+    import tempfile
+
+    rows = ["| # | case | input | outcome | what the program does |",
+            "|---|------|-------|---------|-----------------------|"]
+    for number, case in enumerate(CASES, 1):
+        with tempfile.TemporaryDirectory() as d:
+            result = outcome(case, Path(d))
+        label = "**error**" if case.outcome == ERROR else "**result**"
+        if case.name in PENDING:
+            label += " (pending)"
+        description = case.description.replace("|", "\\|")
+        rows.append(f"| {number} | `{case.name}` | {description} | {label} | {result} |")
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    print(markdown_table())

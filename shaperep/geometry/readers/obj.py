@@ -30,6 +30,7 @@ from shaperep.geometry.readers.text import (
     decode,
     ends_cleanly,
     integer,
+    line_end_notes,
     number,
     split_lines,
     tokens,
@@ -108,6 +109,7 @@ def read(raw: bytes) -> RawMesh:
                      f"first on line {first[1][0]})")
     if not ends_cleanly(text):
         notes.append(UNTERMINATED)
+    notes += line_end_notes(text)
     return RawMesh.from_lists(vertices, polygons, where, unit="line", base=1, notes=notes)
 
 

@@ -28,6 +28,7 @@ from shaperep.geometry.readers.text import (
     decode,
     ends_cleanly,
     integer,
+    line_end_notes,
     lines,
     number,
 )
@@ -103,7 +104,7 @@ def read(raw: bytes) -> RawMesh:
     widths = {coords + 3 * normal + c + 2 * st for c in ((3, 4) if colour else (0,))}
     vertices = _vertices(body[:n_vertices], keyword, widths, " ".join(layout), coords)
     polygons, where = _faces(body[n_vertices:], n_vertices)
-    notes = [] if ends_cleanly(text) else [UNTERMINATED]
+    notes = ([] if ends_cleanly(text) else [UNTERMINATED]) + line_end_notes(text)
     return RawMesh.from_lists(vertices, polygons, where, unit="line", notes=notes)
 
 

@@ -32,6 +32,7 @@ from shaperep.geometry.readers.text import (
     decode,
     ends_cleanly,
     integer,
+    line_end_notes,
     lines,
     number,
 )
@@ -242,7 +243,7 @@ def _ascii(body: bytes, elements: list[Element], offset: int):
     if len(rows) > need:
         raise ParseError(f"line {rows[need][0] + offset}: {len(rows) - need} more data lines "
                          "after the last element (the header does not describe the file)")
-    return tables, ([] if ends_cleanly(text) else [UNTERMINATED])
+    return tables, ([] if ends_cleanly(text) else [UNTERMINATED]) + line_end_notes(text)
 
 
 def _is_int(e: Element, name: str) -> bool:

@@ -36,6 +36,9 @@ def read(raw: bytes) -> RawMesh:
     """Parse an STL file's bytes (see the module docstring)."""
     if raw.startswith(_BOMS):  # text with a byte-order mark: ASCII STL in some encoding
         return _ascii(raw)
+    for half in (raw[0::2], raw[1::2]):  # UTF-16 without a byte-order mark
+        if half.lstrip()[:5].lower() == b"solid" and raw.count(0) * 3 > len(raw):
+            decode(raw)  # raises the UTF-16 message
     looks_ascii = raw.lstrip()[:5].lower() == b"solid"
     if len(raw) >= 84:
         count = int(np.frombuffer(raw, "<u4", 1, 80)[0])

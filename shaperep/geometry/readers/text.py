@@ -71,9 +71,13 @@ def lines(text: str, comment: str | None = "#") -> list[tuple[int, list[str]]]:
 
 
 def tokens(line: str, number: int, comment: str | None = "#") -> list[str]:
-    """The tokens of one line (before its comment), checked for control characters."""
-    if comment is not None:
-        line = line.split(comment, 1)[0]
+    """The tokens of one line (before its comment), checked for control characters. A comment
+    must start a line or follow a space or tab: ``0#.25`` is a damaged number, not ``0``."""
+    if comment is not None and comment in line:
+        line, _, _ = line.partition(comment)
+        if line and line[-1] not in " \t":
+            raise ParseError(f"line {number}: {comment!r} right after {clip(line.split()[-1])!r}"
+                             " (a comment must follow a space)")
     bad = _CONTROL.search(line)
     if bad:
         raise ParseError(f"line {number}: control character {bad.group()!r} in the data")
@@ -90,6 +94,17 @@ def ends_cleanly(text: str) -> bool:
     cut short inside its last number (the counts of OFF and PLY cannot see that)."""
     last = split_lines(text)[-1]
     return not last.split("#", 1)[0].strip(" \t")
+
+
+def line_end_notes(text: str) -> list[str]:
+    """A note when the file mixes line-end styles: a lone ``\\r`` in a ``\\n`` file (or the
+    reverse) is what one damaged byte makes of a sign or a digit, and it splits a line."""
+    crlf = text.count("\r\n")
+    cr, lf = text.count("\r") - crlf, text.count("\n") - crlf
+    kinds = [f"{n} {name}" for n, name in ((lf, "\\n"), (crlf, "\\r\\n"), (cr, "lone \\r")) if n]
+    if len(kinds) < 2:
+        return []
+    return [f"mixed line ends ({', '.join(kinds)}): a damaged byte may have split a line"]
 
 
 UNTERMINATED = ("the last line has no line break: if the file was cut short, its last number "
