@@ -678,7 +678,7 @@ READER_CASES: tuple[Case, ...] = (
          "crosses itself"),
     Case("polygon-repeats-vertex", "a quad listing one vertex twice",
          _raw("repeatquad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3 2\n"), ERROR,
-         "the polygon repeats vertex 1"),
+         "line 4: the polygon repeats vertex 2"),
     Case("ply-quads-vertex-index", "PLY quad faces in a list named vertex_index",
          _polygon_ply("quads.ply", quad_cube, "vertex_index"), RESULT, "split 6 polygons"),
     Case("ply-extra-elements", "PLY with normals, colours, a texcoord list before vertex_indices, "

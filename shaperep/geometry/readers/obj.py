@@ -11,10 +11,11 @@
 - Texture, normal, grouping, material and free-form statements are skipped. An unknown
   keyword is skipped with a note; a line that starts with a number is an error.
 
-Why hand-written: libigl's reader prints to the terminal and fan-splits polygons; trimesh and
-meshio measured against the corpus and the fuzz oracle (docs/robustness.md) silently drop
-or merge data (trimesh merges vertices and drops faces by default, meshio stops at the first
-unknown statement or reads damaged numbers as others).
+Why hand-written (measured, docs/robustness.md "Reader libraries, measured"): libigl's reader
+prints to the terminal and fan-splits polygons; meshio 5.3.5 silently loses the first vertex
+after a UTF-8 byte-order mark and fails the fuzz oracle; trimesh 5.2.5 fan-splits non-convex
+polygons (folding them), merges identical vertices even with ``process=False`` and fails all
+five corruption strategies.
 """
 
 from __future__ import annotations

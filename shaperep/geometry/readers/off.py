@@ -12,8 +12,10 @@ whose values do not match the header (including lines with a different number of
 than the others of their section: a number split in two is not silently a colour), fewer
 lines than the header declares (truncated) and *more* (the header would silently drop them).
 
-Why hand-written: libigl and meshio read only plain OFF (meshio refuses the variants;
-trimesh reads COFF but ignores the header counts, so a short header silently drops faces).
+Why hand-written (measured, docs/robustness.md): meshio 5.3.5 ends the process
+(``sys.exit(1)``) on COFF, 4OFF, STCNOFF, nOFF and a byte-order mark, and silently drops the
+faces a short header does not count; trimesh 5.2.5 also ignores the header counts, does not
+divide 4OFF coordinates by w and refuses nOFF; libigl reads plain OFF only.
 """
 
 from __future__ import annotations

@@ -10,9 +10,11 @@ in their best-fit planes. The data must end where the header says: a shorter fil
 truncated, and leftover data (beyond trailing whitespace) means the header does not describe
 the file; both are errors, never a silent partial read.
 
-Why hand-written: libigl misreads valid binary files with ``uchar int`` face lists and aborts
-the process (``free(): double free``) on a truncated one; meshio and trimesh results against
-the corpus are in docs/robustness.md.
+Why hand-written (measured, docs/robustness.md): libigl misreads valid binary files with
+``uchar int`` face lists and aborts the process (``free(): double free``) on a truncated one;
+meshio 5.3.5 hangs on a file cut inside its header and ends the process (``sys.exit(1)``) on
+others; trimesh 5.2.5 wraps an index of 99999999999999999999 to −2147483648 and refuses
+lone-CR headers and extra elements.
 """
 
 from __future__ import annotations

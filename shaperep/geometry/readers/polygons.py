@@ -47,8 +47,10 @@ def check_indices(corners: np.ndarray, sizes: np.ndarray, where: np.ndarray, n: 
 
 
 def triangulate(vertices: np.ndarray, sizes: np.ndarray, corners: np.ndarray,
-                where: np.ndarray, unit: str = "line") -> tuple[np.ndarray, list[str]]:
-    """Triangles (m', 3) int64 for faces of ``sizes`` corners listed in ``corners``; notes."""
+                where: np.ndarray, unit: str = "line", base: int = 0,
+                ) -> tuple[np.ndarray, list[str]]:
+    """Triangles (m', 3) int64 for faces of ``sizes`` corners listed in ``corners``; notes
+    (``base``: how the file numbers vertices, for messages)."""
     sizes = np.asarray(sizes, dtype=np.int64)
     corners = np.asarray(corners, dtype=np.int64)
     if sizes.size == 0:
@@ -71,7 +73,7 @@ def triangulate(vertices: np.ndarray, sizes: np.ndarray, corners: np.ndarray,
         if len(np.unique(ring)) < len(ring):
             values, counts = np.unique(ring, return_counts=True)
             raise ParseError(f"{unit} {int(where[i])}: the polygon repeats vertex "
-                             f"{int(values[counts > 1][0])} (a degenerate face)")
+                             f"{int(values[counts > 1][0]) + base} (a degenerate face)")
     quads = polygons[sizes[polygons] == 4]
     deviation = np.zeros(len(sizes))
     general = list(polygons[sizes[polygons] > 4])
@@ -253,5 +255,5 @@ class RawMesh:
         check_indices(self.corners, self.sizes, self.where, len(self.vertices), self.unit,
                       self.base)
         faces, notes = triangulate(self.vertices, self.sizes, self.corners, self.where,
-                                   self.unit)
+                                   self.unit, self.base)
         return self.vertices, faces, [*self.notes, *notes]

@@ -14,7 +14,9 @@ merged); a facet with other than three vertices, a file that ends before ``endso
 binary file whose size does not match its count are errors. Normals and the binary attribute
 bytes are not used (the faces' corner order gives the orientation).
 
-Why hand-written: see docs/robustness.md (trimesh and meshio compared on the corpus).
+Why hand-written (measured, docs/robustness.md): meshio 5.3.5 accepts an ASCII STL cut before
+``endsolid`` and fails every fuzz strategy on ASCII STL; trimesh 5.2.5 passes the corpus but
+refuses lone-CR line ends and welds only with a tolerance (``process=True``), never exactly.
 """
 
 from __future__ import annotations
