@@ -602,6 +602,17 @@ def _mat(name: str, **make) -> Callable[[Path], Path]:
     return build
 
 
+def write_mat_vt(path: Path, v: np.ndarray, f: np.ndarray) -> Path:
+    return write_mat(path, V=v, T=f + 1)
+
+
+def _set_complex_flag(data: bytes) -> bytes:
+    """Set the complex bit in the array flags of the first variable (V) of a savemat file."""
+    damaged = bytearray(data)
+    damaged[145] |= 0x08
+    return bytes(damaged)
+
+
 def _mat_v73(d: Path) -> Path:
     path = d / "v73.mat"
     text = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Mon Jan  1 00:00:00 2024 HDF5"
@@ -778,6 +789,10 @@ READER_CASES: tuple[Case, ...] = (
          _mat("hugeT.mat", V=lambda v, f: v, T=lambda v, f: np.where(f == 0, 1e20, f + 1.0)),
          ERROR, "outside [1, 42]"),
     Case("mat-v73", "a MATLAB v7.3 (HDF5) file", _mat_v73, ERROR, "save it with -v7"),
+    Case("mat-crashes-scipy", "a .mat whose V claims to be complex without an imaginary part "
+         "(scipy's reader segfaults on it)", _variant("complexflag.mat", _bytes_of(write_mat_vt),
+                                                      _set_complex_flag), ERROR,
+         "scipy's MATLAB reader crashed on this file (signal SIGSEGV)"),
     # 4. paths and the file system
     Case("directory", "a directory named like a mesh file", _directory, ERROR,
          "is a directory, not a mesh file"),

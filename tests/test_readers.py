@@ -409,6 +409,24 @@ def test_mat_errors(tmp_path, variables, problem):
     assert problem in error_of(tmp_path / "e.mat")
 
 
+def test_a_mat_file_that_crashes_scipy_is_one_line(tmp_path):
+    """scipy segfaults on a V whose complex flag is set without an imaginary part; the read
+    runs in a child process, so this is an error, not the end of the process."""
+    scipy.io.savemat(tmp_path / "ok.mat", {"V": V, "T": F + 1})
+    data = bytearray((tmp_path / "ok.mat").read_bytes())
+    data[145] |= 0x08
+    assert "crashed on this file (signal SIGSEGV)" in error_of(write(tmp_path / "c.mat",
+                                                                     bytes(data)))
+
+
+def test_a_hanging_mat_read_is_stopped(monkeypatch):
+    from shaperep.geometry.readers import mat
+
+    monkeypatch.setattr(mat, "_loadmat", lambda raw: __import__("time").sleep(30))
+    with pytest.raises(Exception, match=r"did not finish in 0.5 s"):
+        mat.load_isolated(b"", timeout=0.5)
+
+
 def test_damaged_mat_is_one_line(tmp_path):
     scipy.io.savemat(tmp_path / "ok.mat", {"V": V, "T": F + 1})
     data = (tmp_path / "ok.mat").read_bytes()

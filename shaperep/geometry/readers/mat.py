@@ -6,12 +6,18 @@ sparse matrix, a struct, text or complex numbers where numbers belong; V given a
 transpose); a struct missing a field or with X, Y, Z of different lengths; T holding
 non-integers, NaN, indices that do not fit, 0 (the file looks 0-based: MATLAB indices start
 at 1) or indices beyond the vertex count. Anything scipy cannot read (MATLAB v7.3/HDF5 files,
-a damaged file) is one line too.
+a damaged file) is one line too, and so is a file that makes scipy crash or hang: scipy reads
+in a forked child process (:func:`load_isolated`).
 """
 
 from __future__ import annotations
 
 import io
+import os
+import pickle
+import select
+import signal
+import time
 import warnings
 
 import numpy as np
@@ -21,21 +27,14 @@ import scipy.sparse
 from shaperep.geometry.readers.polygons import RawMesh
 from shaperep.geometry.readers.text import ParseError, count_note
 
+#: Seconds scipy may take on one file before the child reading it is killed.
+READ_TIMEOUT = 120.0
+
 
 def read(raw: bytes) -> RawMesh:
     """Parse a ``.mat`` file's bytes (see the module docstring)."""
-    notes: list[str] = []
-    try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            data = scipy.io.loadmat(io.BytesIO(raw), squeeze_me=False, struct_as_record=False)
-    except NotImplementedError as exc:
-        raise ParseError(f"cannot read this MATLAB file ({_first_line(exc)}; save it with "
-                         "-v7 or older)") from None
-    except Exception as exc:  # scipy raises many types on damaged files
-        raise ParseError(f"not a readable MATLAB file ({type(exc).__name__}: "
-                         f"{_first_line(exc)})") from None
-    notes += [f"MATLAB reader: {_first_line(w.message)}" for w in caught]
+    data, messages = load_isolated(raw)
+    notes = [f"MATLAB reader: {m}" for m in messages]
     keys = sorted(k for k in data if not k.startswith("__"))
     if "V" in data and "T" in data:
         vertices = _numeric(data["V"], "V")
@@ -59,6 +58,75 @@ def read(raw: bytes) -> RawMesh:
     return RawMesh(vertices.astype(np.float64), np.full(len(faces), 3, dtype=np.int64),
                    corners, np.arange(1, len(faces) + 1), unit=f"{where} row", base=1,
                    notes=notes)
+
+
+def _loadmat(raw: bytes) -> tuple[dict, list[str]]:
+    """scipy's loadmat on ``raw``: (variables, warning messages), or a ParseError."""
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            data = scipy.io.loadmat(io.BytesIO(raw), squeeze_me=False, struct_as_record=False)
+    except NotImplementedError as exc:
+        raise ParseError(f"cannot read this MATLAB file ({_first_line(exc)}; save it with "
+                         "-v7 or older)") from None
+    except Exception as exc:  # scipy raises many types on damaged files
+        raise ParseError(f"not a readable MATLAB file ({type(exc).__name__}: "
+                         f"{_first_line(exc)})") from None
+    return data, [_first_line(w.message) for w in caught]
+
+
+def load_isolated(raw: bytes, timeout: float = READ_TIMEOUT) -> tuple[dict, list[str]]:
+    """:func:`_loadmat` in a forked child process where the OS has ``fork``.
+
+    scipy's MAT reader dereferences the sizes a damaged file declares: a flipped bit in a
+    type tag or in the complex flag ends the whole process with a segmentation fault (found
+    by tests/test_fuzz_readers.py). In a child, a crash or a hang (killed after ``timeout``
+    seconds) is one :class:`ParseError` line instead, and nothing else changes: the child
+    sends back the variables (pickled) or the error message.
+    """
+    if not hasattr(os, "fork"):
+        return _loadmat(raw)
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: never returns into the caller's code
+        code = 0
+        try:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's cleanup handler
+            os.close(read_end)
+            try:
+                result: tuple = ("ok", *_loadmat(raw))
+            except ParseError as exc:
+                result = ("error", str(exc))
+            with os.fdopen(write_end, "wb") as fh:
+                fh.write(pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL))
+        except BaseException:
+            code = 1
+        finally:
+            os._exit(code)
+    os.close(write_end)
+    chunks, deadline = [], time.monotonic() + timeout
+    with os.fdopen(read_end, "rb") as fh:
+        while True:
+            ready, _, _ = select.select([fh], [], [], max(deadline - time.monotonic(), 0))
+            if not ready:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                raise ParseError(f"scipy's MATLAB reader did not finish in {timeout:g} s "
+                                 "(a damaged file?)")
+            chunk = os.read(fh.fileno(), 1 << 20)
+            if not chunk:
+                break
+            chunks.append(chunk)
+    _, status = os.waitpid(pid, 0)
+    if os.WIFSIGNALED(status) or not chunks:
+        how = (f"signal {signal.Signals(os.WTERMSIG(status)).name}"
+               if os.WIFSIGNALED(status) else f"exit status {os.WEXITSTATUS(status)}")
+        raise ParseError(f"scipy's MATLAB reader crashed on this file ({how}): it is damaged "
+                         "or not a MATLAB file")
+    result = pickle.loads(b"".join(chunks))
+    if result[0] == "error":
+        raise ParseError(result[1])
+    return result[1], result[2]
 
 
 def _numeric(value, name: str) -> np.ndarray:

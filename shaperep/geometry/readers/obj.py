@@ -94,7 +94,7 @@ def read(raw: bytes) -> RawMesh:
             continue
         elif key[0] in "0123456789+-.":
             raise ParseError(f"line {number_}: a line starts with a number "
-                             f"({clip(' '.join(toks))!r}), not with a keyword such as v or f")
+                             f"('{clip(' '.join(toks))}'), not with a keyword such as v or f")
         else:
             unknown.setdefault(key, []).append(number_)
     notes = []
@@ -102,7 +102,7 @@ def read(raw: bytes) -> RawMesh:
         if not vertices and not polygons:
             key, at = next(iter(unknown.items()))
             raise ParseError(f"not an OBJ file (line {at[0]}: "
-                             f"{clip(physical[at[0] - 1].strip(), 40)!r})")
+                             f"'{clip(physical[at[0] - 1].strip(), 40)}')")
         total = sum(len(at) for at in unknown.values())
         first = min(unknown.items(), key=lambda item: item[1][0])
         names = ", ".join(sorted(unknown)[:5])
@@ -120,7 +120,7 @@ def _face(corners: list[str], line: int, count: int) -> list[int]:
     for token in corners:
         match = _CORNER.fullmatch(token)
         if match is None:
-            raise ParseError(f"line {line}: cannot read face indices from {clip(token)!r} "
+            raise ParseError(f"line {line}: cannot read face indices from '{clip(token)}' "
                              "(expected v, v/vt, v//vn or v/vt/vn)")
         index = integer(match.group(1), line, "vertex index")
         if index > 0:

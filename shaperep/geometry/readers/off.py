@@ -61,7 +61,7 @@ def read(raw: bytes) -> RawMesh:
             keyword, header = "OFF", first  # the keyword is optional in the spec
         else:
             raise ParseError(f"not an OFF file (first line should be OFF, got "
-                             f"{clip(' '.join(first), 40)!r})")
+                             f"'{clip(' '.join(first), 40)}')")
     else:
         keyword, header = first[0], first[1:]
         if header and header[0].upper() == "BINARY":
@@ -85,7 +85,7 @@ def read(raw: bytes) -> RawMesh:
         (line, header), body = body[0], body[1:]
     if len(header) not in (2, 3) or not all(_is_int(t) for t in header):
         raise ParseError(f"line {line}: cannot read vertex and face counts from "
-                         f"{clip(' '.join(header))!r} (expected NVertices NFaces NEdges)")
+                         f"'{clip(' '.join(header))}' (expected NVertices NFaces NEdges)")
     n_vertices, n_faces = (integer(t, line, "a count") for t in header[:2])
     if n_vertices < 0 or n_faces < 0:
         raise ParseError(f"line {line}: negative counts in the header ({n_vertices} "
@@ -144,7 +144,7 @@ def _faces(rows, n_vertices: int) -> tuple[list[list[int]], list[int]]:
     for line, toks in rows:
         if not _is_int(toks[0]):
             raise ParseError(f"line {line}: expected a face (corner count, then indices), got "
-                             f"{clip(' '.join(toks))!r}; does the header declare fewer "
+                             f"'{clip(' '.join(toks))}'; does the header declare fewer "
                              f"vertices ({n_vertices}) than the file has?")
         count = integer(toks[0], line, "a corner count")
         corners = toks[1:1 + count]

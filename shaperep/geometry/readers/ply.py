@@ -120,14 +120,14 @@ def _parse_header(header: list[str]) -> tuple[str | None, list[Element]]:
         key = toks[0]
         if key == "format":
             if fmt is not None or len(toks) != 3 or toks[1] not in FORMATS:
-                raise ParseError(f"header line {number_}: bad format line {clip(line)!r}")
+                raise ParseError(f"header line {number_}: bad format line '{clip(line)}'")
             if toks[2] != "1.0":
                 raise ParseError(f"header line {number_}: PLY version {clip(toks[2])} (only "
                                  "1.0 exists)")
             fmt = toks[1]
         elif key == "element":
             if len(toks) != 3:
-                raise ParseError(f"header line {number_}: bad element line {clip(line)!r}")
+                raise ParseError(f"header line {number_}: bad element line '{clip(line)}'")
             count = integer(toks[2], number_, "an element count")
             if count < 0:
                 raise ParseError(f"header line {number_}: element {toks[1]!r} has a negative "
@@ -144,7 +144,7 @@ def _parse_header(header: list[str]) -> tuple[str | None, list[Element]]:
                 raise ParseError(f"header line {number_}: property {props[-1].name!r} declared "
                                  f"twice in element {elements[-1].name!r}")
         else:
-            raise ParseError(f"header line {number_}: unknown header keyword {clip(key)!r}")
+            raise ParseError(f"header line {number_}: unknown header keyword '{clip(key)}'")
     if fmt is None:
         raise ParseError("the header has no 'format' line")
     return FORMATS[fmt], elements
@@ -162,7 +162,7 @@ def _property(toks: list[str], line: int, text: str) -> Property:
             return Property(toks[2], TYPES[toks[1]])
     except KeyError as exc:
         raise ParseError(f"header line {line}: unknown property type {exc.args[0]!r}") from None
-    raise ParseError(f"header line {line}: bad property line {clip(text)!r}")
+    raise ParseError(f"header line {line}: bad property line '{clip(text)}'")
 
 
 def _choose(elements: list[Element], names: list[str]) -> tuple[Element, Element]:

@@ -83,7 +83,7 @@ def _ascii(raw: bytes) -> RawMesh:
             numbers = f" and {size - len(words)} numbers" if size and size > len(words) + 1 \
                 else ""
             raise ParseError(f"line {line}: expected {' '.join(words)!r}{numbers}, got "
-                             f"{clip(' '.join(toks))!r}")
+                             f"'{clip(' '.join(toks))}'")
         i += 1
         return line, toks
 

@@ -76,7 +76,7 @@ def tokens(line: str, number: int, comment: str | None = "#") -> list[str]:
     if comment is not None and comment in line:
         line, _, _ = line.partition(comment)
         if line and line[-1] not in " \t":
-            raise ParseError(f"line {number}: {comment!r} right after {clip(line.split()[-1])!r}"
+            raise ParseError(f"line {number}: {comment!r} right after '{clip(line.split()[-1])}'"
                              " (a comment must follow a space)")
     bad = _CONTROL.search(line)
     if bad:
@@ -116,7 +116,7 @@ def number(token: str, line: int, what: str = "a number") -> float:
     if token.isascii() and "_" not in token:
         with contextlib.suppress(ValueError):
             return float(token)
-    raise ParseError(f"line {line}: cannot read {what} from {clip(token)!r}")
+    raise ParseError(f"line {line}: cannot read {what} from '{clip(token)}'")
 
 
 def integer(token: str, line: int, what: str = "an integer") -> int:
@@ -126,7 +126,7 @@ def integer(token: str, line: int, what: str = "an integer") -> int:
         with contextlib.suppress(ValueError):
             value = int(token)
     if value is None:
-        raise ParseError(f"line {line}: cannot read {what} from {clip(token)!r}")
+        raise ParseError(f"line {line}: cannot read {what} from '{clip(token)}'")
     if abs(value) > MAX_INDEX:
         raise ParseError(f"line {line}: {what} {clip(token)} does not fit a 64-bit integer")
     return value
