@@ -116,7 +116,8 @@ def test_corpus_case(case, tmp_path, capfd):
 
 
 @pytest.mark.parametrize("name", ["empty-file", "truncated-ply", "garbage-obj",
-                                  "non-manifold-edge", "several-components"])
+                                  "non-manifold-edge", "several-components", "fifo",
+                                  "mat-crashes-scipy", "utf16-no-bom", "stl-binary-truncated"])
 def test_corpus_errors_as_a_subprocess(name, tmp_path):
     """End to end (a real process, so a C-level crash or stray output would show)."""
     case = next(c for c in CASES if c.name == name)
