@@ -12,6 +12,7 @@ in a forked child process (:func:`load_isolated`).
 
 from __future__ import annotations
 
+import faulthandler
 import io
 import os
 import pickle
@@ -92,6 +93,10 @@ def load_isolated(raw: bytes, timeout: float = READ_TIMEOUT) -> tuple[dict, list
         code = 0
         try:
             signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's cleanup handler
+            faulthandler.disable()  # a crash here must not print a traceback to the user
+            quiet = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(quiet, 1)
+            os.dup2(quiet, 2)
             os.close(read_end)
             try:
                 result: tuple = ("ok", *_loadmat(raw))
