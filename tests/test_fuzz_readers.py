@@ -24,10 +24,13 @@ The oracle, for every damaged file:
      byte lay inside a coordinate or an index of the binary data (PLY, STL), or anywhere in a
      ``.mat`` file (whose layout the test does not model). Even then exactly one vertex row or
      one face row may differ from the clean mesh — never a shift of many;
-   - *OBJ only, a statement changed*: the damage is in a line's keyword and turns it into
+   - *a declaration changed*: in OBJ the damage is in a line's keyword and turns it into
      another OBJ statement (``f`` → ``g`` is a group, ``f`` → ``v`` a vertex) or a comment
-     (``#`` inserted at the start of a line); and OBJ cut at a line end, since OBJ declares no
-     counts (OFF, PLY and STL declare them, so there a cut is always an error or flagged).
+     (``#`` inserted at the start of a line), or OBJ is cut at a line end, since OBJ declares no
+     counts (OFF, PLY and STL declare them, so there a cut is always an error or flagged); in a
+     ``.mat`` file the bit flipped is in a variable's class byte or data-type tag, which makes
+     another valid file (``double`` → ``single`` rounds every coordinate; ``miDOUBLE`` →
+     ``miUINT64`` reads the same bytes as integers, as MATLAB would).
 
 Re-encodings (UTF-8 with a byte-order mark, UTF-16/32 with one, ``\\r\\n``, lone ``\\r``, tabs)
 must give the clean mesh exactly; UTF-16 without a byte-order mark must be an error.
@@ -142,6 +145,24 @@ def numeric_region(fmt: str, data: bytes, position: int) -> bool:
     return False
 
 
+def mat_declarations(raw: bytes) -> set[int]:
+    """Byte positions of each variable's class byte and data-type tag in a file written by
+    ``scipy.io.savemat`` (uncompressed, little-endian, one-letter names)."""
+    out, pos = set(), 128
+    while pos + 8 <= len(raw):
+        size = int.from_bytes(raw[pos + 4:pos + 8], "little")
+        start = pos + 8
+        out.add(start + 8)  # the class byte of the array flags
+        dims = int.from_bytes(raw[start + 20:start + 24], "little")
+        name = start + 24 + (dims + 7) // 8 * 8
+        small = int.from_bytes(raw[name:name + 4], "little") >> 16
+        length = int.from_bytes(raw[name + 4:name + 8], "little")
+        data = name + 8 if small else name + 8 + (length + 7) // 8 * 8
+        out.update(range(data, data + 4))
+        pos = start + size
+    return out
+
+
 def line_of(data: bytes, position: int) -> tuple[int, bytes]:
     start = max(data.rfind(b"\n", 0, position), data.rfind(b"\r", 0, position)) + 1
     ends = [i for i in (data.find(b"\n", position), data.find(b"\r", position)) if i >= 0]
@@ -193,7 +214,8 @@ def test_bit_flip(fmt, seed, data):
     damaged = bytearray(raw)
     damaged[position] ^= 1 << bit
     number = raw[position] in DIGITS if fmt in TEXT else numeric_region(fmt, raw, position)
-    statement = fmt == "obj" and obj_statement_changed(bytes(damaged), position)
+    statement = (fmt == "obj" and obj_statement_changed(bytes(damaged), position)) or (
+        fmt == "mat" and position in mat_declarations(raw))
     check(fmt, seed, bytes(damaged), number, statement, f"bit {bit} of byte {position} flipped")
 
 
