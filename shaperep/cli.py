@@ -232,8 +232,10 @@ def cmd_mse(args: argparse.Namespace) -> None:
             {"alpha": s.alpha, "mse": s.mse, "stage": s.stage} for s in result.search.samples]
         print(json.dumps({**row, "alpha_samples": samples}))
         return
+    from shaperep.geometry.readers import show
+
     alpha = "" if row["alpha"] is None else f"  alpha={row['alpha']:.4f}"
-    print(f"{row['mesh']}  n={row['n_vertices']}  {row['method']}  k={row['k']}{alpha}  "
+    print(f"{show(row['mesh'])}  n={row['n_vertices']}  {row['method']}  k={row['k']}{alpha}  "
           f"{row['projection']}  {row['measure']}={row['mse']:.6g}  ({row['seconds']:.1f} s)")
 
 
@@ -318,10 +320,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _with_context(args: argparse.Namespace, message: str) -> str:
     """One line naming the file (if the message does not already) and the job that failed."""
+    from shaperep.geometry.readers import show
+
     message = " ".join(message.split())
     mesh = getattr(args, "mesh", None)
     if mesh is None:
         return message
+    mesh = show(mesh)  # control characters (a newline in a file name) made visible
     job = args.command
     if getattr(args, "method", None):
         job += f" --method {args.method} --k {args.k}"

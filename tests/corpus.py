@@ -832,16 +832,16 @@ READER_CASES: tuple[Case, ...] = (
          _mesh("tiny10.obj", lambda: sphere(1, 1e-10)), RESULT, ""),
 )
 
-#: Cases whose expected outcome needs a change outside the readers (see docs/robustness.md).
-PENDING: dict[str, str] = {
-    "huge-scale-1e300": "the core's scale check (float64 overflow) is not on this branch",
-}
-PENDING_CASES: tuple[Case, ...] = (
+SCALE_CASES: tuple[Case, ...] = (
     Case("huge-scale-1e300", "the sphere scaled by 1e300 (areas overflow float64)",
-         _mesh("huge300.obj", lambda: sphere(1, 1e300)), ERROR, "overflow"),
+         _mesh("huge300.obj", lambda: sphere(1, 1e300)), ERROR, "overflow float64"),
+    Case("huge-scale-1e100", "the sphere scaled by 1e100 (length⁴ overflows float64)",
+         _mesh("huge100.obj", lambda: sphere(1, 1e100)), ERROR, "overflow float64"),
+    Case("tiny-scale-1e-100", "the sphere scaled by 1e-100 (length⁴ underflows float64)",
+         _mesh("tiny100.obj", lambda: sphere(1, 1e-100)), ERROR, "underflow float64"),
 )
 
-CASES = CASES + READER_CASES + PENDING_CASES
+CASES = CASES + READER_CASES + SCALE_CASES
 
 
 # --------------------------------------------------------------------------- the docs table
@@ -907,8 +907,6 @@ def markdown_table() -> str:
         with tempfile.TemporaryDirectory() as d:
             result = outcome(case, Path(d))
         label = "**error**" if case.outcome == ERROR else "**result**"
-        if case.name in PENDING:
-            label += " (pending)"
         description = case.description.replace("|", "\\|")
         rows.append(f"| {number} | `{case.name}` | {description} | {label} | {result} |")
     return "\n".join(rows)

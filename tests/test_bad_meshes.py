@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from corpus import CASES, ERROR, PENDING, RESULT, grid, write_obj
+from corpus import CASES, ERROR, RESULT, grid, write_obj
 
 from shaperep import registry
 from shaperep.cli import main
@@ -69,13 +69,7 @@ def test_corpus_has_at_least_twenty_cases():
     assert {c.outcome for c in CASES} == {ERROR, RESULT}
 
 
-def _params():
-    """Every case; those waiting for a change outside the readers are expected to fail."""
-    return [pytest.param(c, id=c.name, marks=pytest.mark.xfail(reason=PENDING[c.name]))
-            if c.name in PENDING else pytest.param(c, id=c.name) for c in CASES]
-
-
-@pytest.mark.parametrize("case", _params())
+@pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
 def test_corpus_case(case, tmp_path, capfd):
     path = str(case.build(tmp_path))
     params = [o for o in case.options if "=" in o]

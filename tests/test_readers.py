@@ -479,8 +479,6 @@ def test_a_file_name_with_a_newline_gives_a_one_line_error(tmp_path):
     assert "\n" not in str(info.value) and "two\\nlines.obj" in str(info.value)
 
 
-@pytest.mark.xfail(strict=True, reason="cli._with_context prepends the raw spec (with its "
-                   "newline) when the message shows it escaped; needs a CLI change")
 def test_a_file_name_with_a_newline_gives_one_cli_line(tmp_path, capfd):
     path = tmp_path / "two\nlines.obj"
     write(path, "v 0 0 0\n")

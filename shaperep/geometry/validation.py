@@ -67,6 +67,19 @@ def validate(
             f"{label}: {int(bad.sum())} vertices have NaN or infinite coordinates "
             f"(first: vertex {int(np.flatnonzero(bad)[0])})"
         )
+    # Length⁴ quantities — the area-weighted error ∫|S−Ŝ|² da and libigl's triangle areas
+    # (Heron's formula, products of four lengths) — must stay inside float64.
+    extent = np.float64(np.ptp(vertices, axis=0).max())
+    with np.errstate(over="ignore", under="ignore"):
+        fourth = extent**4
+    if extent > 0 and not np.isfinite(fourth):
+        raise MeshError(f"{label}: coordinates span {extent:.1e}: length⁴ quantities (the "
+                        "area-weighted error, triangle areas) overflow float64 above ~1e77; "
+                        "rescale the mesh")
+    if extent > 0 and fourth < np.finfo(np.float64).tiny:
+        raise MeshError(f"{label}: coordinates span only {extent:.1e}: length⁴ quantities "
+                        "(the area-weighted error, triangle areas) underflow float64 below "
+                        "~1e-77; rescale the mesh")
     faces = faces.astype(np.int64)
     n = vertices.shape[0]
     out_of_range = (faces < 0) | (faces >= n)

@@ -81,7 +81,13 @@ class Reconstruction:
     def measure(self, name: str, mesh: Mesh, areas: np.ndarray | None = None) -> float:
         check_choice("measure", name, MEASURES)
         a = voronoi_areas(mesh) if areas is None else areas
-        return MEASURES[name](self.vertex_error**2, a, mesh.vertices)
+        with np.errstate(over="ignore"):
+            value = MEASURES[name](self.vertex_error**2, a, mesh.vertices)
+        if not np.isfinite(value):
+            raise ShapeRepError(f"the {name} error is not finite ({value}): at this mesh's "
+                                "scale it overflows float64 (area-weighted errors are in "
+                                "length⁴); use --measure frobenius or rescale the mesh")
+        return value
 
 
 class Projector:
