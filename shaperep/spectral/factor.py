@@ -1,0 +1,406 @@
+"""Symmetric-indefinite factorisations of S − σM with inertia, on one fixed sparsity pattern.
+
+A :class:`Pencil` stores S and M on the union of their patterns (plus the diagonal), so every
+shift σ gives the same pattern and one symbolic analysis (an :class:`Ordering`) serves every
+shift and every mass with that pattern. :func:`make_factor` returns a per-process
+:class:`Factor` with ``factor(σ) -> negative-pivot count or None`` and ``solve(b)``.
+
+Backends (see docs/engine_notes.md):
+
+* ``"qdldl"`` (wheel ``qdldl``): LDLᵀ without pivoting, AMD ordering (internal, not settable);
+  1×1 pivots only, so the negative entries of D are the inertia count. ``Solver.update`` does
+  not report a zero pivot (it returns D with a 0 or garbage), so every factorisation is checked
+  (finite, non-tiny pivots, backward error of a probe solve).
+* ``"pardiso"`` (wheel ``mkl``, e.g. via ``pypardiso``): MKL PARDISO, real symmetric
+  indefinite (mtype −2), Bunch–Kaufman pivoting, METIS ordering computed once (phase 11);
+  inertia from iparm(22)/(23), which accounts for 2×2 pivots. Perturbed pivots make the count
+  unreliable and are reported as a failure.
+* ``"superlu"`` (scipy only): SuperLU on P A Pᵀ with a METIS ordering (``pymetis``; COLAMD when
+  it is missing), symmetric mode, diagonal pivots. When no off-diagonal pivot was taken
+  (perm_r = identity) U = D Lᵀ and the signs of diag(U) are the inertia; otherwise ``None``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import hashlib
+import os
+import sys
+import weakref
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from shaperep.errors import NumericalError
+
+PROBE_TOL = 1e-10  # accepted normwise backward error of a probe solve
+PIVOT_TOL = 1e-13  # smallest accepted |pivot| relative to max |diag(S − σM)|
+BACKENDS = ("qdldl", "pardiso", "superlu")
+
+
+class FactorError(NumericalError):
+    """The factorisation at one shift is singular or unstable (the caller may move σ)."""
+
+
+@dataclass(eq=False)
+class Pencil:
+    """S − σM on a fixed pattern: the full symmetric CSR pattern of S + M + I.
+
+    Attributes
+    ----------
+    indptr, indices : CSR pattern (n + 1,), (nnz,), sorted, diagonal always present.
+    s_data, m_data : (nnz,) float64, S and M on that pattern (explicit zeros kept).
+    mass_diag : (n,) float64 if M is diagonal, else None.
+    """
+
+    indptr: np.ndarray
+    indices: np.ndarray
+    s_data: np.ndarray
+    m_data: np.ndarray
+    mass_diag: np.ndarray | None
+    key: str = ""
+
+    @classmethod
+    def build(cls, stiffness: sp.spmatrix, mass: sp.spmatrix | np.ndarray) -> Pencil:
+        s = sp.csr_matrix(stiffness, dtype=np.float64)
+        n = s.shape[0]
+        diag = None
+        if not sp.issparse(mass):
+            diag = np.asarray(mass, dtype=np.float64).reshape(n)
+            m = sp.diags(diag, format="csr")
+        else:
+            m = sp.csr_matrix(mass, dtype=np.float64)
+            coo = m.tocoo()
+            if np.all(coo.row == coo.col):
+                diag = m.diagonal()
+        pattern = (abs(s) + abs(m) + sp.eye(n, format="csr")).tocsr()
+        pattern.sort_indices()
+        s_data = _gather(pattern, s)
+        m_data = _gather(pattern, m)
+        key = hashlib.sha1(pattern.indptr.tobytes() + pattern.indices.tobytes()).hexdigest()
+        return cls(pattern.indptr.astype(np.int64), pattern.indices.astype(np.int64),
+                   s_data, m_data, diag, key)
+
+    @property
+    def n(self) -> int:
+        return int(self.indptr.shape[0] - 1)
+
+    @property
+    def diag_pos(self) -> np.ndarray:
+        """(n,) positions of the diagonal entries in the pattern."""
+        rows = np.repeat(np.arange(self.n), np.diff(self.indptr))
+        return np.flatnonzero(self.indices == rows)
+
+    def values(self, sigma: float) -> np.ndarray:
+        """(nnz,) values of S − σM on the pattern."""
+        return self.s_data - sigma * self.m_data
+
+    def matrix(self, sigma: float) -> sp.csr_matrix:
+        return sp.csr_matrix((self.values(sigma), self.indices, self.indptr), (self.n, self.n))
+
+
+def _gather(pattern: sp.csr_matrix, matrix: sp.csr_matrix) -> np.ndarray:
+    """Values of ``matrix`` at the positions of ``pattern`` (0 where it has none), (nnz,)."""
+    coo = matrix.tocoo()
+    lookup = sp.csr_matrix((np.arange(1, pattern.nnz + 1, dtype=np.float64), pattern.indices,
+                            pattern.indptr), pattern.shape)
+    pos = np.asarray(lookup[coo.row, coo.col]).ravel().astype(np.int64) - 1
+    out = np.zeros(pattern.nnz)
+    np.add.at(out, pos, coo.data)
+    return out
+
+
+@dataclass(eq=False)
+class Ordering:
+    """Symbolic analysis of a pattern, reusable for every shift and mass with that pattern.
+
+    Attributes
+    ----------
+    backend : "qdldl", "pardiso" or "superlu".
+    key : SHA-1 of the pencil pattern it was computed for.
+    perm : (n,) fill-reducing permutation where the backend exposes one (PARDISO's METIS,
+        the METIS/COLAMD one given to SuperLU), else None (qdldl's internal AMD).
+    method : name of the ordering ("amd", "metis", "colamd").
+    live : the in-process symbolic object (qdldl solver / PARDISO handle); forked workers
+        inherit a copy. Not picklable; ``perm`` is the part that survives a process boundary.
+    """
+
+    backend: str
+    key: str
+    n: int
+    method: str
+    perm: np.ndarray | None = None
+    live: Any = field(default=None, repr=False)
+
+
+def qdldl_available() -> bool:
+    try:
+        import qdldl  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def pardiso_available() -> bool:
+    return _mkl_library() is not None
+
+
+def _mkl_library() -> str | None:
+    candidates = [os.environ.get("SHAPEREP_MKL_RT"), os.environ.get("PYPARDISO_MKL_RT")]
+    for root in (sys.prefix, sys.base_prefix):
+        candidates += sorted(glob.glob(os.path.join(root, "lib", "libmkl_rt.so*")), key=len)
+    for path in candidates:
+        if path and os.path.isfile(path):
+            return path
+    return None
+
+
+def metis_permutation(pencil: Pencil) -> tuple[np.ndarray, str]:
+    """Nested-dissection ordering (pymetis) of the pattern, (n,); COLAMD marker if missing."""
+    try:
+        import pymetis
+    except ImportError:
+        return np.arange(pencil.n), "colamd"
+    rows = np.repeat(np.arange(pencil.n), np.diff(pencil.indptr))
+    off = rows != pencil.indices
+    adj = sp.csr_matrix((np.ones(int(off.sum())), (rows[off], pencil.indices[off])),
+                        (pencil.n, pencil.n))
+    graph = pymetis.CSRAdjacency(adj.indptr.astype(np.int32), adj.indices.astype(np.int32))
+    perm, _ = pymetis.nested_dissection(adjacency=graph)
+    return np.asarray(perm, dtype=np.int64), "metis"
+
+
+def make_ordering(pencil: Pencil, backend: str) -> Ordering:
+    """Symbolic analysis for ``backend`` (qdldl: AMD + etree; PARDISO: METIS + phase 11)."""
+    if backend == "qdldl":
+        import qdldl
+
+        live = _QdldlState(pencil)
+        try:
+            live.solver = qdldl.Solver(live.upper(pencil.values(_safe_shift(pencil))), upper=True)
+        except RuntimeError as exc:
+            raise FactorError(f"qdldl symbolic analysis failed ({exc})") from None
+        return Ordering("qdldl", pencil.key, pencil.n, "amd", None, live)
+    if backend == "pardiso":
+        handle = _Pardiso(pencil)
+        return Ordering("pardiso", pencil.key, pencil.n, "metis", handle.perm.copy(), handle)
+    if backend == "superlu":
+        perm, method = metis_permutation(pencil)
+        return Ordering("superlu", pencil.key, pencil.n, method, perm, None)
+    raise NumericalError(f"unknown factorisation backend {backend!r}; known: {BACKENDS}")
+
+
+def _safe_shift(pencil: Pencil) -> float:
+    """A shift with S − σM positive definite (σ < 0 small), for the initial analysis."""
+    pos = pencil.diag_pos
+    ratio = np.abs(pencil.s_data[pos]) / np.maximum(np.abs(pencil.m_data[pos]), 1e-300)
+    return -1e-3 * float(np.mean(ratio))
+
+
+class Factor:
+    """Numeric factorisation of S − σM (one per process) on a shared :class:`Ordering`."""
+
+    backend = ""
+
+    def __init__(self, pencil: Pencil, ordering: Ordering):
+        self.pencil, self.ordering = pencil, ordering
+        self.sigma = float("nan")
+        n = pencil.n
+        self._diag_pos = pencil.diag_pos
+        self._s = sp.csr_matrix((pencil.s_data, pencil.indices, pencil.indptr), (n, n))
+        self._m = sp.csr_matrix((pencil.m_data, pencil.indices, pencil.indptr), (n, n))
+        self._norms = (float(spla.norm(self._s, 1)), float(spla.norm(self._m, 1)))
+        self._probe = np.cos(np.arange(n, dtype=np.float64))
+
+    def factor(self, sigma: float) -> int | None:
+        """Factor S − σM; return the number of eigenvalues of S φ = λ M φ below σ, or None if
+        the backend cannot tell. Raises :class:`FactorError` if singular or unstable."""
+        raise NotImplementedError
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """(S − σM)⁻¹ rhs for rhs of shape (n,)."""
+        raise NotImplementedError
+
+    def _check(self, values: np.ndarray, pivots: np.ndarray | None) -> None:
+        """Raise FactorError for a tiny pivot or a probe solve with backward error > PROBE_TOL."""
+        if pivots is not None:
+            scale = float(np.abs(values[self._diag_pos]).max())
+            if not np.all(np.isfinite(pivots)) or np.abs(pivots).min() <= PIVOT_TOL * scale:
+                raise FactorError(f"zero or tiny pivot in LDLᵀ of S − σM at σ = {self.sigma:.6g}")
+        probe = self._probe
+        x = self.solve(probe)
+        r = self._s @ x - self.sigma * (self._m @ x) - probe
+        norm_a = self._norms[0] + abs(self.sigma) * self._norms[1]
+        err = np.linalg.norm(r) / (norm_a * np.linalg.norm(x) + np.linalg.norm(probe))
+        if not np.isfinite(err) or err > PROBE_TOL:
+            raise FactorError(f"unstable factorisation of S − σM at σ = {self.sigma:.6g} "
+                              f"(backward error {err:.1e})")
+
+
+class _QdldlState:
+    def __init__(self, pencil: Pencil):
+        n = pencil.n
+        rows = np.repeat(np.arange(n), np.diff(pencil.indptr))
+        keep = np.flatnonzero(pencil.indices >= rows)
+        # upper triangle in CSC (column j holds rows i ≤ j); data = 1 + position in the pencil
+        upper = sp.coo_matrix((keep.astype(np.float64) + 1, (rows[keep], pencil.indices[keep])),
+                              (n, n)).tocsc()
+        upper.sort_indices()
+        self.gather = upper.data.astype(np.int64) - 1
+        self.indptr, self.indices, self.n = upper.indptr, upper.indices, n
+        self.solver: Any = None
+
+    def upper(self, values: np.ndarray) -> sp.csc_matrix:
+        return sp.csc_matrix((values[self.gather], self.indices, self.indptr), (self.n, self.n))
+
+
+class QdldlFactor(Factor):
+    backend = "qdldl"
+
+    def factor(self, sigma: float) -> int | None:
+        self.sigma = float(sigma)
+        state: _QdldlState = self.ordering.live
+        values = self.pencil.values(sigma)
+        try:
+            state.solver.update(state.upper(values), upper=True)
+        except RuntimeError as exc:
+            raise FactorError(f"qdldl factorisation failed at σ = {sigma:.6g} ({exc})") from None
+        pivots = state.solver.factors()[1]
+        self._check(values, pivots)
+        return int(np.count_nonzero(pivots < 0))
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self.ordering.live.solver.solve(rhs)
+
+
+class _Pardiso:
+    """Minimal ctypes binding of MKL PARDISO (mtype −2, zero-based CSR upper triangle)."""
+
+    _lib: Any = None
+
+    def __init__(self, pencil: Pencil, perm: np.ndarray | None = None):
+        if _Pardiso._lib is None:
+            path = _mkl_library()
+            if path is None:
+                raise NumericalError("MKL PARDISO is not available (install the 'mkl' wheel)")
+            lib = ctypes.CDLL(path)
+            lib.pardiso.restype = None
+            lib.pardiso.argtypes = [ctypes.c_void_p] * 16
+            _Pardiso._lib = lib
+        n = pencil.n
+        rows = np.repeat(np.arange(n), np.diff(pencil.indptr))
+        self.gather = np.flatnonzero(pencil.indices >= rows)
+        counts = np.bincount(rows[self.gather], minlength=n)
+        self.ia = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
+        self.ja = pencil.indices[self.gather].astype(np.int32)
+        self.a = np.zeros(len(self.gather))
+        self.n = n
+        self.pt = np.zeros(64, dtype=np.int64)
+        self.iparm = np.zeros(64, dtype=np.int32)
+        ip = self.iparm
+        ip[0], ip[1], ip[9], ip[10], ip[12], ip[17], ip[20], ip[34] = 1, 2, 8, 0, 0, -1, 1, 1
+        if perm is None:
+            ip[4], self.perm = 2, np.zeros(n, dtype=np.int32)
+        else:
+            ip[4], self.perm = 1, np.ascontiguousarray(perm, dtype=np.int32)
+        self.a[:] = pencil.values(_safe_shift(pencil))[self.gather]
+        self.call(11)
+        ip[4] = 0
+        self._out = np.zeros(n)
+        weakref.finalize(self, _Pardiso._free, self.pt, self.iparm, self.ia, self.ja, n)
+
+    def call(self, phase: int, rhs: np.ndarray | None = None, out: np.ndarray | None = None):
+        i32, err = ctypes.c_int32, ctypes.c_int32(0)
+        self._lib.pardiso(
+            self.pt.ctypes.data, ctypes.byref(i32(1)), ctypes.byref(i32(1)),
+            ctypes.byref(i32(-2)), ctypes.byref(i32(phase)), ctypes.byref(i32(self.n)),
+            self.a.ctypes.data, self.ia.ctypes.data, self.ja.ctypes.data, self.perm.ctypes.data,
+            ctypes.byref(i32(1)), self.iparm.ctypes.data, ctypes.byref(i32(0)),
+            None if rhs is None else rhs.ctypes.data, None if out is None else out.ctypes.data,
+            ctypes.byref(err))
+        if err.value != 0:
+            raise FactorError(f"PARDISO phase {phase} failed with error {err.value}")
+
+    @staticmethod
+    def _free(pt, iparm, ia, ja, n) -> None:
+        if _Pardiso._lib is None or not pt.any():
+            return
+        i32, err, dummy = ctypes.c_int32, ctypes.c_int32(0), np.zeros(1)
+        _Pardiso._lib.pardiso(pt.ctypes.data, ctypes.byref(i32(1)), ctypes.byref(i32(1)),
+                              ctypes.byref(i32(-2)), ctypes.byref(i32(-1)),
+                              ctypes.byref(i32(n)), dummy.ctypes.data, ia.ctypes.data,
+                              ja.ctypes.data, None, ctypes.byref(i32(1)), iparm.ctypes.data,
+                              ctypes.byref(i32(0)), None, None, ctypes.byref(err))
+
+
+class PardisoFactor(Factor):
+    backend = "pardiso"
+
+    def factor(self, sigma: float) -> int | None:
+        self.sigma = float(sigma)
+        handle: _Pardiso = self.ordering.live
+        values = self.pencil.values(sigma)
+        handle.a[:] = values[handle.gather]
+        handle.call(22)
+        positive, negative, perturbed = (int(handle.iparm[i]) for i in (21, 22, 13))
+        if perturbed or positive + negative != self.pencil.n:
+            raise FactorError(f"PARDISO perturbed {perturbed} pivots at σ = {sigma:.6g}")
+        self._check(values, None)
+        return negative
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        handle: _Pardiso = self.ordering.live
+        rhs = np.ascontiguousarray(rhs, dtype=np.float64)
+        out = np.empty_like(rhs)
+        handle.call(33, rhs, out)
+        return out
+
+
+class SuperLUFactor(Factor):
+    backend = "superlu"
+
+    def __init__(self, pencil: Pencil, ordering: Ordering):
+        super().__init__(pencil, ordering)
+        self.perm = ordering.perm
+        self.colamd = ordering.method == "colamd"
+        self._lu: Any = None
+
+    def factor(self, sigma: float) -> int | None:
+        self.sigma = float(sigma)
+        values = self.pencil.values(sigma)
+        a = sp.csr_matrix((values, self.pencil.indices, self.pencil.indptr),
+                          (self.pencil.n, self.pencil.n))
+        if not self.colamd:
+            a = a[self.perm][:, self.perm]
+        try:
+            self._lu = spla.splu(sp.csc_matrix(a), permc_spec="COLAMD" if self.colamd
+                                 else "NATURAL", diag_pivot_thresh=0.0,
+                                 options={"SymmetricMode": True})
+        except RuntimeError as exc:
+            raise FactorError(f"SuperLU factorisation failed at σ = {sigma:.6g} ({exc})") from None
+        self._check(values, None)
+        lu = self._lu
+        symmetric = np.array_equal(lu.perm_r, lu.perm_c)
+        if not symmetric:
+            return None
+        return int(np.count_nonzero(lu.U.diagonal() < 0))
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        rhs = np.asarray(rhs, dtype=np.float64)
+        if self.colamd:
+            return self._lu.solve(rhs)
+        out = np.empty_like(rhs)
+        out[self.perm] = self._lu.solve(rhs[self.perm])
+        return out
+
+
+def make_factor(pencil: Pencil, ordering: Ordering) -> Factor:
+    """A :class:`Factor` for this process on ``ordering`` (which must match the pattern)."""
+    if ordering.key != pencil.key:
+        raise NumericalError("the ordering was computed for a different sparsity pattern")
+    cls = {"qdldl": QdldlFactor, "pardiso": PardisoFactor, "superlu": SuperLUFactor}
+    return cls[ordering.backend](pencil, ordering)

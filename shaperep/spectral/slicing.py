@@ -1,0 +1,462 @@
+"""First k eigenpairs of S φ = λ M φ by verified spectrum slicing, bands in parallel.
+
+S (n, n) sparse symmetric positive semidefinite, M (n, n) symmetric positive definite (a
+diagonal given as an (n,) array or a sparse matrix, or a general sparse SPD matrix such as the
+consistent P1 mass). Eigenvalues are in the units of S / M.
+
+Method (docs/engine_notes.md has the measurements):
+
+1. Sylvester's law of inertia: an LDLᵀ factorisation of S − σM has exactly N(σ) negative
+   pivots, N(σ) = number of eigenvalues below σ (:mod:`shaperep.spectral.factor`).
+2. Plan: Weyl's law N(λ) ≈ area·λ/4π (area = 1ᵀM1) guesses the top shift t; counts refine it
+   until k ≤ N(t) ≤ k + slack; band boundaries σ₀ < σ₁ < … < σ_B = t are spaced evenly in λ
+   (Weyl: even counts) and counted; an interval with too many eigenvalues is split.
+3. Every interval [σ_j, σ_{j+1}) is an independent band: ARPACK shift-invert at its centre
+   asks for its m_j = N(σ_{j+1}) − N(σ_j) eigenvalues (the m_j nearest the centre) plus a
+   small margin and keeps those inside. Bands run in ``workers`` processes
+   (:mod:`shaperep.spectral.workers`), eigenvectors come back through shared memory.
+4. Verification: each interval must yield exactly m_j pairs (else it is split and redone);
+   N(σ₀) = 0, so the union is exactly the N(t) smallest; a final count at a shift between
+   λ_k and λ_{k+1} must be k. Neighbouring bands are checked for M-orthogonality (a
+   Rayleigh–Ritz on the pair fixes near-degenerate pairs split by a boundary).
+
+Deterministic: seeded start vector, a plan that does not depend on ``workers``, BLAS pinned to
+one thread inside bands, so ``workers=1`` and ``workers=2`` give bitwise equal results.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from threadpoolctl import threadpool_limits
+
+from shaperep.errors import NumericalError
+from shaperep.spectral import factor as fx
+from shaperep.spectral.workers import Pool, SharedRows
+
+BAND = 30  # target eigenpairs per band
+QDLDL_LIMIT = 25_000  # qdldl below this many unknowns, PARDISO (if installed) above
+DENSE_LIMIT = 400  # dense LAPACK below this many unknowns
+SEED = 20120101
+MAX_REPAIRS = 4
+ORTHO_FIX = 1e-10  # |φ_iᵀ M φ_j| between neighbouring bands above this: Rayleigh–Ritz
+RESIDUAL_FAIL = 1e-6
+
+
+class SlicingError(NumericalError):
+    """Spectrum slicing could not produce verified eigenpairs."""
+
+
+@dataclass(eq=False)
+class SlicedResult:
+    """Verified first k eigenpairs.
+
+    Attributes
+    ----------
+    eigenvalues : (k,) float64 ascending.
+    eigenvectors : (n, k) float64, M-orthonormal, sign fixed (largest-|entry| positive).
+    stats : plan and timings: backend, ordering, shifts, counts, bands, seconds per phase.
+    ordering : reusable :class:`~shaperep.spectral.factor.Ordering` (None for dense).
+    """
+
+    eigenvalues: np.ndarray
+    eigenvectors: np.ndarray
+    stats: dict = field(default_factory=dict)
+    ordering: fx.Ordering | None = None
+
+
+def choose_backend(n: int, backend: str = "auto") -> str:
+    """"qdldl" for n < QDLDL_LIMIT, else "pardiso" if MKL is present, else qdldl/superlu."""
+    if backend != "auto":
+        if backend not in fx.BACKENDS:
+            raise NumericalError(f"unknown backend {backend!r}; known: auto, "
+                                 f"{', '.join(fx.BACKENDS)}")
+        return backend
+    if n >= QDLDL_LIMIT and fx.pardiso_available():
+        return "pardiso"
+    return "qdldl" if fx.qdldl_available() else "superlu"
+
+
+class _Context:
+    """Everything a band or count task needs; built before the workers fork."""
+
+    def __init__(self, pencil: fx.Pencil, factor: fx.Factor, rows: SharedRows, tol: float):
+        self.pencil, self.factor, self.rows, self.tol = pencil, factor, rows, tol
+        n = pencil.n
+        self.v0 = np.random.default_rng(SEED).standard_normal(n)
+        self.stiffness = sp.csr_matrix((pencil.s_data, pencil.indices, pencil.indptr), (n, n))
+        self.mass = sp.csr_matrix((pencil.m_data, pencil.indices, pencil.indptr), (n, n))
+        d = pencil.mass_diag
+        self.sq = None if d is None else np.sqrt(d)
+        self.s_norm = float(spla.norm(self.stiffness, 1))
+
+    def __call__(self, task: tuple) -> Any:
+        if task[0] == "count":
+            return count(self.factor, task[1])
+        return self.band(*task[1:])
+
+    def band(self, lo: float, hi: float, m: int, row0: int) -> dict:
+        """The m eigenpairs in [lo, hi): shift-invert at the centre, written to rows."""
+        n, out = self.pencil.n, {"lo": lo, "hi": hi, "m": m, "ok": False}
+        centre = 0.5 * (lo + hi)
+        start = time.perf_counter()
+        for attempt in range(4):
+            try:
+                self.factor.factor(centre)
+                break
+            except fx.FactorError:
+                centre += (hi - lo) * 1e-3 * (attempt + 1)
+        else:
+            out["error"] = "no stable factorisation at the band centre"
+            return out
+        out["factor_s"] = time.perf_counter() - start
+        nev = min(m + max(2, math.ceil(0.05 * m)), n - 2)
+        ncv = min(n - 1, max(2 * nev + 1, 20))
+        clock = {"solve": 0.0, "count": 0}
+        solve = self.factor.solve
+
+        def timed(x: np.ndarray) -> np.ndarray:
+            t = time.perf_counter()
+            y = solve(x)
+            clock["solve"] += time.perf_counter() - t
+            clock["count"] += 1
+            return y
+
+        start = time.perf_counter()
+        try:
+            if self.sq is not None:
+                sq = self.sq
+                op = spla.LinearOperator((n, n), dtype=np.float64,
+                                         matvec=lambda v: sq * timed(sq * v.ravel()))
+                mu, vec = spla.eigsh(op, nev, which="LM", v0=self.v0, tol=self.tol, ncv=ncv)
+                lam, vec = centre + 1.0 / mu, vec / sq[:, None]
+            else:
+                inv = spla.LinearOperator((n, n), dtype=np.float64,
+                                          matvec=lambda v: timed(np.ravel(v)))
+                lam, vec = spla.eigsh(spla.aslinearoperator(self.stiffness), nev,
+                                      M=self.mass, sigma=centre, OPinv=inv, which="LM",
+                                      v0=self.v0, tol=self.tol, ncv=ncv)
+        except spla.ArpackNoConvergence:
+            out["error"] = "ARPACK did not converge"
+            return out
+        total = time.perf_counter() - start
+        out.update(solve_s=clock["solve"], arpack_s=total - clock["solve"], solves=clock["count"],
+                   sigma=centre)
+        inside = np.flatnonzero((lam >= lo) & (lam < hi))
+        inside = inside[np.argsort(lam[inside], kind="stable")]
+        lam, vec = lam[inside], vec[:, inside]
+        out["residual"] = float(self.residuals(lam, vec).max(initial=0.0))
+        out.update(lam=lam, found=len(lam), ok=True, vecs=None, row0=row0)
+        if row0 >= 0 and len(lam) <= m:  # rows row0 … row0 + m − 1 are this band's
+            self.rows.array[row0:row0 + len(lam)] = vec.T
+        else:
+            out["vecs"] = vec
+        return out
+
+    def residuals(self, lam: np.ndarray, vec: np.ndarray) -> np.ndarray:
+        """(m,) ‖Sφ − λMφ‖ / ‖Sφ‖ (backward error ‖r‖ / (‖S‖₁‖φ‖) for λ ≈ 0)."""
+        s_phi = self.stiffness @ vec
+        r = np.linalg.norm(s_phi - (self.mass @ vec) * lam, axis=0)
+        s = np.linalg.norm(s_phi, axis=0)
+        null = np.abs(lam) <= 1e-9 * max(float(np.abs(lam).max(initial=0.0)), 1e-300)
+        return np.where(null, r / (self.s_norm * np.linalg.norm(vec, axis=0)),
+                        r / np.maximum(s, 1e-300))
+
+
+def count(factor: fx.Factor, sigma: float) -> tuple[float, int | None]:
+    """(σ', N(σ')) with σ' = σ or σ nudged up by ≤ 1e-5 relative if S − σM factors badly."""
+    for attempt in range(5):
+        shifted = sigma + attempt * 2e-6 * max(abs(sigma), 1e-300)
+        try:
+            return shifted, factor.factor(shifted)
+        except fx.FactorError:
+            continue
+    raise SlicingError(f"S − σM cannot be factored stably near σ = {sigma:.6g}")
+
+
+def _find_top(factor: fx.Factor, k: int, area: float, sigma0: float) -> tuple[float, int, dict]:
+    """A shift t with k ≤ N(t) ≤ k + slack, from Weyl's law refined by counts."""
+    slack = max(3, k // 50)
+    target = k + slack / 2
+    t = 4.0 * math.pi * target / area
+    counts: dict[float, int] = {}
+    below: tuple[float, int] | None = None
+    above: tuple[float, int] | None = None
+    for _ in range(12):
+        t, c = count(factor, t)
+        if c is None:
+            raise _NoInertiaError
+        counts[t] = c
+        if k <= c <= k + slack:
+            return t, c, counts
+        if c < k:
+            below = (t, c) if below is None or t > below[0] else below
+        else:
+            above = (t, c) if above is None or t < above[0] else above
+        if below and above:
+            (t0, c0), (t1, c1) = below, above
+            t = t0 + (target - c0) * (t1 - t0) / max(c1 - c0, 1)
+            t = min(max(t, t0 + 0.05 * (t1 - t0)), t1 - 0.05 * (t1 - t0))
+        else:
+            t = t * target / c if c > 0 else 4 * t
+        t = max(t, sigma0 + abs(sigma0))
+    if above is None:
+        raise SlicingError(f"could not find a shift with at least {k} eigenvalues below it")
+    return above[0], above[1], counts
+
+
+class _NoInertiaError(Exception):
+    """The backend gave no inertia count (SuperLU pivoted off the diagonal)."""
+
+
+def eigsh_sliced(stiffness: sp.spmatrix, mass: sp.spmatrix | np.ndarray, k: int, *,
+                 workers: int = 2, backend: str = "auto", tol: float = 1e-8,
+                 ordering: fx.Ordering | None = None, band: int = BAND,
+                 shifts: np.ndarray | None = None) -> SlicedResult:
+    """The k smallest eigenpairs of S φ = λ M φ, verified by inertia counts.
+
+    Parameters
+    ----------
+    stiffness : (n, n) sparse symmetric PSD.
+    mass : (n,) array (diagonal) or (n, n) sparse SPD.
+    k : number of eigenpairs, 1 ≤ k < n.
+    workers : processes for the bands (1: in-process); results do not depend on it.
+    backend : "auto", "qdldl", "pardiso" or "superlu" (see :func:`choose_backend`).
+    tol : ARPACK relative tolerance per band.
+    ordering : an :class:`Ordering` from an earlier result with the same sparsity pattern
+        (e.g. another α); its symbolic analysis is reused. Ignored if the pattern differs.
+    band : target eigenpairs per band.
+    shifts : optional ascending band boundaries (> σ₀) replacing the planned ones (expert /
+        testing use); the plan is still verified and repaired.
+
+    Returns
+    -------
+    SlicedResult
+    """
+    with threadpool_limits(limits=1):
+        return _eigsh_sliced(stiffness, mass, k, workers=workers, backend=backend, tol=tol,
+                             ordering=ordering, band=band, shifts=shifts)
+
+
+def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
+                  shifts) -> SlicedResult:
+    wall = time.perf_counter()
+    pencil = fx.Pencil.build(stiffness, mass)
+    n = pencil.n
+    if not 1 <= k < n:
+        raise NumericalError(f"k = {k} must be between 1 and n − 1 = {n - 1}")
+    mdiag = pencil.m_data[pencil.diag_pos]
+    if not np.all(np.isfinite(mdiag)) or np.any(mdiag <= 0):
+        raise NumericalError("mass matrix is not positive definite (non-positive diagonal)")
+    if n <= DENSE_LIMIT:
+        return _dense(pencil, k, wall)
+    stats: dict[str, Any] = {"n": n, "k": k, "workers": workers, "tol": tol}
+    start = time.perf_counter()
+    reused = (ordering is not None and ordering.key == pencil.key and ordering.n == n
+              and (backend in ("auto", ordering.backend)))
+    if not reused:
+        ordering = fx.make_ordering(pencil, choose_backend(n, backend))
+    assert ordering is not None
+    factor = fx.make_factor(pencil, ordering)
+    stats.update(backend=ordering.backend, ordering=ordering.method, ordering_reused=reused,
+                 analyse_s=time.perf_counter() - start)
+    pos = pencil.diag_pos
+    sigma0 = -1e-6 * float(np.mean(pencil.s_data[pos] / pencil.m_data[pos]))
+    start = time.perf_counter()
+    try:
+        sigma0, n0 = count(factor, sigma0)
+        if n0 is None:
+            raise _NoInertiaError
+        if n0 > 0:
+            raise NumericalError(f"S − σ₀M has {n0} negative eigenvalues at σ₀ = {sigma0:.3g}: "
+                                 "the stiffness matrix is not positive semidefinite")
+        area = float(pencil.m_data.sum())
+        if shifts is None:
+            top, n_top, tried = _find_top(factor, k, area, sigma0)
+            nb = 2 * max(1, math.ceil(n_top / (2 * band)))
+            bounds = [sigma0, *(top * np.arange(1, nb) / nb), top]
+            counts = {sigma0: 0, top: n_top}
+        else:
+            bounds, tried = [sigma0, *sorted(float(s) for s in shifts if s > sigma0)], {}
+            counts = {sigma0: 0}
+    except _NoInertiaError:
+        return _overlap_merge(pencil, k, sigma0, tol, stats, ordering, wall)
+    stats["plan_s"] = time.perf_counter() - start
+    stats["top_counts"] = tried
+    rows = SharedRows(int(1.5 * max(k, counts.get(bounds[-1], k))) + 4 * band + 16, n)
+    ctx = _Context(pencil, factor, rows, tol)
+    with Pool(workers, ctx) as pool:
+        intervals = _count_and_split(pool, bounds, counts, k, band)
+        done = _run_bands(pool, ctx, intervals, counts, k, band)
+    lam, phi, fixes = _merge(ctx, done, k)
+    stats["reorthogonalised_pairs"] = fixes
+    start = time.perf_counter()
+    _final_check(factor, lam, k, done)
+    stats["check_s"] = time.perf_counter() - start
+    big = np.argmax(np.abs(phi), axis=1)
+    phi[phi[np.arange(k), big] < 0] *= -1.0
+    _band_stats(stats, done, counts)
+    stats["wall_s"] = time.perf_counter() - wall
+    return SlicedResult(lam, phi.T, stats, ordering)
+
+
+def _count_and_split(pool: Pool, bounds: list[float], counts: dict, k: int,
+                     band: int) -> list[tuple[float, float]]:
+    """Count at every boundary (in the pool); extend above until N ≥ k; split big intervals."""
+    for _ in range(16):
+        todo = [b for b in bounds if b not in counts]
+        for (asked, (used, c)) in zip(todo, pool.map([("count", b) for b in todo]), strict=True):
+            if c is None:
+                raise SlicingError("the factorisation backend gave no inertia count")
+            if used != asked:
+                bounds[bounds.index(asked)] = used
+            counts[used] = c
+        bounds = sorted(set(bounds))
+        if counts[bounds[-1]] < k:  # the plan stops short: extend by the mean spacing
+            spacing = (bounds[-1] - bounds[0]) / max(counts[bounds[-1]], 1)
+            bounds.append(bounds[-1] + max(band, k - counts[bounds[-1]]) * spacing)
+            continue
+        big = [(a, b) for a, b in itertools.pairwise(bounds)
+               if counts[b] - counts[a] > 2 * band]
+        if not big:
+            break
+        bounds += [0.5 * (a + b) for a, b in big]
+    else:
+        raise SlicingError("could not plan bands (counts do not converge)")
+    top = next(b for b in bounds if counts[b] >= k)
+    bounds = [b for b in bounds if b <= top]
+    return [(a, b) for a, b in itertools.pairwise(bounds) if counts[b] > counts[a]]
+
+
+def _run_bands(pool: Pool, ctx: _Context, intervals: list[tuple[float, float]], counts: dict,
+               k: int, band: int) -> list[dict]:
+    """Solve every interval; an interval whose band fails or misses pairs is split, redone."""
+    done: list[dict] = []
+    next_row = 0
+    for _ in range(MAX_REPAIRS + 1):
+        tasks = []
+        for lo, hi in intervals:
+            m = counts[hi] - counts[lo]
+            row0 = next_row if next_row + m <= ctx.rows.rows else -1
+            next_row += m if row0 >= 0 else 0
+            tasks.append(("band", lo, hi, m, row0))
+        failed = []
+        for res in pool.map(tasks):
+            if res["ok"] and res["found"] == res["m"] and res["residual"] <= RESIDUAL_FAIL:
+                done.append(res)
+            else:
+                failed.append((res["lo"], res["hi"]))
+        if not failed:
+            return sorted(done, key=lambda r: r["lo"])
+        mids = [0.5 * (lo + hi) for lo, hi in failed]
+        intervals = []
+        for (lo, hi), (mid, c) in zip(failed, pool.map([("count", x) for x in mids]),
+                                      strict=True):
+            if c is None:
+                raise SlicingError("the factorisation backend gave no inertia count")
+            counts[mid] = c
+            intervals += [(a, b) for a, b in ((lo, mid), (mid, hi)) if counts[b] > counts[a]]
+    raise SlicingError(f"{len(failed)} band(s) still fail verification after {MAX_REPAIRS} "
+                       f"repairs, near λ = {failed[0][0]:.6g}")
+
+
+def _merge(ctx: _Context, done: list[dict], k: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """Stack the bands' rows in order, Rayleigh–Ritz non-orthogonal neighbours, keep k.
+
+    Returns eigenvalues (k,), eigenvector rows (k, n) (row i = φ_i) and the number of fixes.
+    """
+    lam = np.concatenate([r["lam"] for r in done])
+    rows = ctx.rows.array
+    contiguous = (all(r["vecs"] is None for r in done) and done[0]["row0"] == 0
+                  and all(a["row0"] + a["found"] == b["row0"]
+                          for a, b in itertools.pairwise(done)))
+    if contiguous:
+        phi = rows[:len(lam)]
+    else:
+        phi = np.vstack([r["vecs"].T if r["vecs"] is not None
+                         else rows[r["row0"]:r["row0"] + r["found"]] for r in done])
+    fixes, start = 0, 0
+    for a, b in itertools.pairwise(done):
+        sa = slice(start, start + a["found"])
+        sb = slice(sa.stop, sa.stop + b["found"])
+        start = sa.stop
+        cross = phi[sa] @ _mass_times(ctx, phi[sb])
+        if cross.size and np.abs(cross).max() > ORTHO_FIX:
+            both = slice(sa.start, sb.stop)
+            q = phi[both]
+            theta, y = scipy.linalg.eigh(q @ (ctx.stiffness @ q.T), q @ _mass_times(ctx, q))
+            phi[both], lam[both] = y.T @ q, theta
+            fixes += 1
+    return lam[:k].copy(), phi[:k], fixes
+
+
+def _mass_times(ctx: _Context, rows: np.ndarray) -> np.ndarray:
+    """M Φ for Φ given as rows (p, n): returns (n, p)."""
+    if ctx.sq is not None:
+        return (rows * (ctx.sq * ctx.sq)).T
+    return ctx.mass @ rows.T
+
+
+def _final_check(factor: fx.Factor, lam: np.ndarray, k: int, done: list[dict]) -> None:
+    """N(s) = k for a shift s strictly between λ_k and the next eigenvalue found."""
+    upper = np.concatenate([r["lam"] for r in done])
+    upper = upper[upper > lam[-1]]
+    nxt = float(upper.min()) if upper.size else float(done[-1]["hi"])
+    if nxt - lam[-1] <= 1e-10 * abs(nxt):
+        return  # λ_k is (numerically) repeated across k: any choice in the cluster is valid
+    _, c = count(factor, 0.5 * (lam[-1] + nxt))
+    if c is not None and c != k:
+        raise SlicingError(f"verification failed: {c} eigenvalues below λ_k⁺ instead of {k}")
+
+
+def _band_stats(stats: dict, done: list[dict], counts: dict) -> None:
+    stats["bands"] = len(done)
+    stats["shifts"] = [r["sigma"] for r in done]
+    stats["intervals"] = [(r["lo"], r["hi"], r["m"]) for r in done]
+    stats["counts"] = {float(s): int(c) for s, c in sorted(counts.items())}
+    for key in ("factor_s", "solve_s", "arpack_s", "solves"):
+        stats[key] = sum(r[key] for r in done)
+    stats["residual"] = max(r["residual"] for r in done)
+
+
+def _dense(pencil: fx.Pencil, k: int, wall: float) -> SlicedResult:
+    n = pencil.n
+    s = sp.csr_matrix((pencil.s_data, pencil.indices, pencil.indptr), (n, n)).toarray()
+    m = sp.csr_matrix((pencil.m_data, pencil.indices, pencil.indptr), (n, n)).toarray()
+    lam, phi = scipy.linalg.eigh(s, m, subset_by_index=[0, k - 1])
+    rows = np.argmax(np.abs(phi), axis=0)
+    phi *= np.sign(phi[rows, np.arange(k)])
+    return SlicedResult(lam, phi, {"backend": "dense", "n": n, "k": k,
+                                   "wall_s": time.perf_counter() - wall}, None)
+
+
+def _overlap_merge(pencil: fx.Pencil, k: int, sigma0: float, tol: float, stats: dict,
+                   ordering: fx.Ordering, wall: float) -> SlicedResult:
+    """No inertia available: the overlap-merge engine (diagonal M) or plain shift-invert."""
+    n = pencil.n
+    s = sp.csr_matrix((pencil.s_data, pencil.indices, pencil.indptr), (n, n))
+    v0 = np.random.default_rng(SEED).standard_normal(n)
+    if pencil.mass_diag is not None:
+        from shaperep.fast_eigen import sliced_eigsh
+
+        lam, phi = sliced_eigsh(s, pencil.mass_diag, k, sigma0, tol=tol)
+        stats["strategy"] = "overlap-merge"
+    else:
+        m = sp.csr_matrix((pencil.m_data, pencil.indices, pencil.indptr), (n, n))
+        lam, phi = spla.eigsh(s.tocsc(), k, M=m.tocsc(), sigma=sigma0, which="LM", v0=v0,
+                              tol=tol)
+        stats["strategy"] = "shift-invert"
+    order = np.argsort(lam, kind="stable")
+    lam, phi = lam[order], phi[:, order]
+    rows = np.argmax(np.abs(phi), axis=0)
+    phi = phi * np.sign(phi[rows, np.arange(k)])
+    stats["wall_s"] = time.perf_counter() - wall
+    return SlicedResult(lam, phi, stats, ordering)

@@ -1,0 +1,208 @@
+"""Fork-based worker processes for independent band tasks, results through shared memory.
+
+The parent builds everything a task needs (matrices, the symbolic ordering, a
+:class:`SharedRows` buffer) *before* the workers are forked, so the workers inherit it: nothing
+large is pickled, only small task tuples and results (eigenvalues, counts, timings) travel
+through pipes. Eigenvectors are written by the workers straight into an anonymous shared
+mapping (``mmap(-1, …)``): it has no name, so nothing can leak in /dev/shm, and its pages are
+only backed when written, so reserving spare rows is free.
+
+Clean-up: workers ignore SIGINT (the parent handles Ctrl-C), die with their parent
+(``PR_SET_PDEATHSIG``), and are terminated by :meth:`Pool.close` whenever the ``with`` block
+ends with an exception. While a pool is open in the main thread, a SIGTERM to the parent is
+turned into ``SystemExit(143)`` (only if no other SIGTERM handler is installed), so the same
+clean-up runs. BLAS/LAPACK (OpenBLAS, MKL) threads in every worker are pinned to 1
+(threadpoolctl), so two workers do not oversubscribe two cores.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import mmap
+import multiprocessing as mp
+import os
+import pickle
+import signal
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from multiprocessing.connection import Connection, wait
+from typing import Any
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from shaperep.errors import NumericalError
+
+PR_SET_PDEATHSIG = 1
+
+
+class SharedRows:
+    """A (rows, n) float64 array in an anonymous shared mapping, visible to forked workers.
+
+    Row r holds one eigenvector (n values); ``array[:k].T`` is the (n, k) eigenvector matrix
+    without a copy.
+    """
+
+    def __init__(self, rows: int, n: int):
+        self.rows, self.n = int(rows), int(n)
+        self._map = mmap.mmap(-1, max(self.rows * self.n * 8, 8))
+        self.array = np.frombuffer(self._map, dtype=np.float64,
+                                   count=self.rows * self.n).reshape(self.rows, self.n)
+
+
+def _die_with_parent(parent: int) -> None:
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM))
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def _serve(conn: Connection, handler: Callable[[Any], Any], parent: int,
+           siblings: list[Connection]) -> None:
+    """Worker loop: receive a task, run ``handler``, send ("ok", result) or ("err", exc)."""
+    status = 0
+    try:
+        _die_with_parent(parent)
+        for other in siblings:  # the parent's ends of earlier workers' pipes
+            other.close()
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        with threadpool_limits(limits=1):
+            while True:
+                task = conn.recv()
+                if task is None:
+                    break
+                try:
+                    reply = ("ok", handler(task))
+                except Exception as exc:
+                    reply = ("err", _portable(exc))
+                conn.send(reply)
+    except (EOFError, OSError, KeyboardInterrupt):
+        status = 1
+    finally:
+        os._exit(status)
+
+
+def _portable(exc: Exception) -> Exception:
+    try:
+        pickle.loads(pickle.dumps(exc))
+    except Exception:
+        return NumericalError(f"worker failed: {type(exc).__name__}: {exc}")
+    return exc
+
+
+@contextlib.contextmanager
+def _sigterm_as_exit() -> Iterator[None]:
+    """Turn SIGTERM into SystemExit(143) in the main thread while the block runs."""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL):
+        yield
+        return
+
+    def _raise(signum, frame):
+        raise SystemExit(128 + signum)
+
+    signal.signal(signal.SIGTERM, _raise)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+class Pool:
+    """``workers`` forked processes running ``handler(task)``; ``workers <= 1`` runs in-process.
+
+    Use as a context manager; :meth:`map` returns results in task order whichever worker ran
+    them (tasks go to whichever worker is idle), so results do not depend on scheduling.
+    """
+
+    def __init__(self, workers: int, handler: Callable[[Any], Any]):
+        self.handler = handler
+        self.workers = max(1, int(workers))
+        self._procs: list[Any] = []
+        self._conns: list[Connection] = []
+        self._guard: contextlib.ExitStack | None = None
+
+    def __enter__(self) -> Pool:
+        self._guard = contextlib.ExitStack()
+        self._guard.enter_context(_sigterm_as_exit())
+        if self.workers > 1:
+            ctx = mp.get_context("fork")
+            parent = os.getpid()
+            try:
+                for _ in range(self.workers):
+                    here, there = ctx.Pipe(duplex=True)
+                    proc = ctx.Process(target=_serve, args=(there, self.handler, parent,
+                                                                 list(self._conns)),
+                                       daemon=True)
+                    proc.start()
+                    there.close()
+                    self._procs.append(proc)
+                    self._conns.append(here)
+            except BaseException:
+                self._terminate()
+                raise
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            if exc_type is None:
+                self._shutdown()
+            else:
+                self._terminate()
+        finally:
+            if self._guard is not None:
+                self._guard.close()
+
+    def map(self, tasks: Sequence[Any]) -> list[Any]:
+        """Run every task; return the results in task order. A task's exception is raised."""
+        if not self._procs:
+            with threadpool_limits(limits=1):
+                return [self.handler(task) for task in tasks]
+        results: list[Any] = [None] * len(tasks)
+        pending = list(range(len(tasks)))[::-1]
+        busy: dict[Connection, int] = {}
+        failure: Exception | None = None
+        while pending or busy:
+            for conn in self._conns:
+                if conn not in busy and pending and failure is None:
+                    index = pending.pop()
+                    conn.send(tasks[index])
+                    busy[conn] = index
+            if not busy:
+                break
+            for conn in wait(list(busy)):
+                index = busy.pop(conn)  # type: ignore[call-overload]
+                try:
+                    status, value = conn.recv()
+                except (EOFError, OSError):
+                    raise NumericalError("a band worker process died") from None
+                if status == "ok":
+                    results[index] = value
+                elif failure is None:
+                    failure = value
+        if failure is not None:
+            raise failure
+        return results
+
+    def _shutdown(self) -> None:
+        for conn in self._conns:
+            with contextlib.suppress(OSError):
+                conn.send(None)
+        for proc in self._procs:
+            proc.join(timeout=5)
+        self._terminate()
+
+    def _terminate(self) -> None:
+        for proc in self._procs:
+            if proc.is_alive():
+                proc.terminate()
+        for proc in self._procs:
+            proc.join(timeout=2)
+            if proc.is_alive():
+                proc.kill()
+                proc.join()
+        for conn in self._conns:
+            conn.close()
+        self._procs, self._conns = [], []
