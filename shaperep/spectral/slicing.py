@@ -48,7 +48,9 @@ DENSE_LIMIT = 400  # dense LAPACK below this many unknowns
 SEED = 20120101
 MAX_REPAIRS = 4
 ORTHO_FIX = 1e-10  # |φ_iᵀ M φ_j| between neighbouring bands above this: Rayleigh–Ritz
-RESIDUAL_FAIL = 1e-6
+RESIDUAL_FAIL = 1e-6  # a band whose pairs are worse than this is redone (split)
+RESIDUAL_GOAL = 1e-9  # a band whose pairs are worse than this is re-run with tol / 100
+TOL = 1e-10  # ARPACK tolerance: 1e-8 leaves band-edge pairs at residuals up to 1e-8
 
 
 class SlicingError(NumericalError):
@@ -119,47 +121,57 @@ class _Context:
             return out
         out["factor_s"] = time.perf_counter() - start
         nev = min(m + max(2, math.ceil(0.05 * m)), n - 2)
-        ncv = min(n - 1, max(2 * nev + 1, 20))
-        clock = {"solve": 0.0, "count": 0}
-        solve = self.factor.solve
-
-        def timed(x: np.ndarray) -> np.ndarray:
-            t = time.perf_counter()
-            y = solve(x)
-            clock["solve"] += time.perf_counter() - t
-            clock["count"] += 1
-            return y
-
-        start = time.perf_counter()
-        try:
-            if self.sq is not None:
-                sq = self.sq
-                op = spla.LinearOperator((n, n), dtype=np.float64,
-                                         matvec=lambda v: sq * timed(sq * v.ravel()))
-                mu, vec = spla.eigsh(op, nev, which="LM", v0=self.v0, tol=self.tol, ncv=ncv)
-                lam, vec = centre + 1.0 / mu, vec / sq[:, None]
-            else:
-                inv = spla.LinearOperator((n, n), dtype=np.float64,
-                                          matvec=lambda v: timed(np.ravel(v)))
-                lam, vec = spla.eigsh(spla.aslinearoperator(self.stiffness), nev,
-                                      M=self.mass, sigma=centre, OPinv=inv, which="LM",
-                                      v0=self.v0, tol=self.tol, ncv=ncv)
-        except spla.ArpackNoConvergence:
-            out["error"] = "ARPACK did not converge"
-            return out
-        total = time.perf_counter() - start
-        out.update(solve_s=clock["solve"], arpack_s=total - clock["solve"], solves=clock["count"],
-                   sigma=centre)
-        inside = np.flatnonzero((lam >= lo) & (lam < hi))
-        inside = inside[np.argsort(lam[inside], kind="stable")]
-        lam, vec = lam[inside], vec[:, inside]
-        out["residual"] = float(self.residuals(lam, vec).max(initial=0.0))
+        out.update(solve_s=0.0, arpack_s=0.0, solves=0, sigma=centre, tightened=0)
+        tol = self.tol
+        for _ in range(2):
+            try:
+                lam, vec = self._arpack(centre, nev, tol, out)
+            except spla.ArpackNoConvergence:
+                out["error"] = "ARPACK did not converge"
+                return out
+            inside = np.flatnonzero((lam >= lo) & (lam < hi))
+            inside = inside[np.argsort(lam[inside], kind="stable")]
+            lam, vec = lam[inside], vec[:, inside]
+            out["residual"] = float(self.residuals(lam, vec).max(initial=0.0))
+            if out["residual"] <= RESIDUAL_GOAL:
+                break
+            tol, out["tightened"] = tol * 1e-2, 1
         out.update(lam=lam, found=len(lam), ok=True, vecs=None, row0=row0)
         if row0 >= 0 and len(lam) <= m:  # rows row0 … row0 + m − 1 are this band's
             self.rows.array[row0:row0 + len(lam)] = vec.T
         else:
             out["vecs"] = vec
         return out
+
+    def _arpack(self, centre: float, nev: int, tol: float,
+                out: dict) -> tuple[np.ndarray, np.ndarray]:
+        """nev eigenpairs nearest ``centre``, shift-invert on the current factorisation."""
+        n = self.pencil.n
+        ncv = min(n - 1, max(2 * nev + 1, 20))
+        solve = self.factor.solve
+
+        def timed(x: np.ndarray) -> np.ndarray:
+            t = time.perf_counter()
+            y = solve(x)
+            out["solve_s"] += time.perf_counter() - t
+            out["solves"] += 1
+            return y
+
+        start, solve_before = time.perf_counter(), out["solve_s"]
+        try:
+            if self.sq is not None:
+                sq = self.sq
+                op = spla.LinearOperator((n, n), dtype=np.float64,
+                                         matvec=lambda v: sq * timed(sq * v.ravel()))
+                mu, vec = spla.eigsh(op, nev, which="LM", v0=self.v0, tol=tol, ncv=ncv)
+                return centre + 1.0 / mu, vec / sq[:, None]
+            inv = spla.LinearOperator((n, n), dtype=np.float64,
+                                      matvec=lambda v: timed(np.ravel(v)))
+            return spla.eigsh(spla.aslinearoperator(self.stiffness), nev, M=self.mass,
+                              sigma=centre, OPinv=inv, which="LM", v0=self.v0, tol=tol,
+                              ncv=ncv)
+        finally:
+            out["arpack_s"] += time.perf_counter() - start - (out["solve_s"] - solve_before)
 
     def residuals(self, lam: np.ndarray, vec: np.ndarray) -> np.ndarray:
         """(m,) ‖Sφ − λMφ‖ / ‖Sφ‖ (backward error ‖r‖ / (‖S‖₁‖φ‖) for λ ≈ 0)."""
@@ -218,7 +230,7 @@ class _NoInertiaError(Exception):
 
 
 def eigsh_sliced(stiffness: sp.spmatrix, mass: sp.spmatrix | np.ndarray, k: int, *,
-                 workers: int = 2, backend: str = "auto", tol: float = 1e-8,
+                 workers: int = 2, backend: str = "auto", tol: float = TOL,
                  ordering: fx.Ordering | None = None, band: int = BAND,
                  shifts: np.ndarray | None = None) -> SlicedResult:
     """The k smallest eigenpairs of S φ = λ M φ, verified by inertia counts.
@@ -422,7 +434,7 @@ def _band_stats(stats: dict, done: list[dict], counts: dict) -> None:
     stats["shifts"] = [r["sigma"] for r in done]
     stats["intervals"] = [(r["lo"], r["hi"], r["m"]) for r in done]
     stats["counts"] = {float(s): int(c) for s, c in sorted(counts.items())}
-    for key in ("factor_s", "solve_s", "arpack_s", "solves"):
+    for key in ("factor_s", "solve_s", "arpack_s", "solves", "tightened"):
         stats[key] = sum(r[key] for r in done)
     stats["residual"] = max(r["residual"] for r in done)
 
