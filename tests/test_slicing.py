@@ -28,6 +28,7 @@ from shaperep.mesh import load_mesh
 from shaperep.spectral import factor as fx
 from shaperep.spectral import slicing
 from shaperep.spectral.slicing import SlicingError, eigsh_sliced
+from shaperep.spectral.workers import Pool
 
 
 def build(mesh_name: str, alpha: float = 0.5, **extra) -> tuple[sp.csr_matrix, sp.csr_matrix]:
@@ -74,10 +75,12 @@ def sphere4_ref(sphere4):
     return baseline(*sphere4, 126)
 
 
-@pytest.mark.parametrize("workers", [1, 2])
-def test_matches_baseline(sphere4, sphere4_ref, workers):
+@pytest.mark.parametrize(("workers", "backend"), [(1, "auto"), (2, "auto"), (2, "pardiso")])
+def test_matches_baseline(sphere4, sphere4_ref, workers, backend):
+    if backend == "pardiso" and not fx.pardiso_available():
+        pytest.skip("MKL PARDISO not installed")
     stiffness, mass = sphere4
-    result = eigsh_sliced(stiffness, mass.diagonal(), 120, workers=workers)
+    result = eigsh_sliced(stiffness, mass.diagonal(), 120, workers=workers, backend=backend)
     assert_agrees(result, stiffness, mass, *sphere4_ref)
     stats = result.stats
     assert stats["bands"] >= 2 and stats["backend"] in fx.BACKENDS
@@ -212,6 +215,23 @@ def test_clean_errors(sphere3):
     with pytest.raises(NumericalError, match="unknown backend"):
         eigsh_sliced(stiffness, mass, 20, backend="cholmod")
     assert issubclass(SlicingError, NumericalError)
+
+
+def _thread_counts(task):
+    from threadpoolctl import threadpool_info
+
+    # BLAS libraries only: Intel OpenMP resets its own default after fork, but MKL keeps
+    # its thread setting (1), and nothing else here uses OpenMP
+    return {info["internal_api"]: info["num_threads"] for info in threadpool_info()
+            if info["user_api"] == "blas"}
+
+
+def test_workers_run_single_threaded():
+    if fx.pardiso_available():
+        fx.load_pardiso()
+    with Pool(2, _thread_counts) as pool:
+        counts = pool.map([0, 1, 2])
+    assert all(set(c.values()) == {1} for c in counts), counts
 
 
 def test_worker_failure_cleans_up(sphere4, monkeypatch):

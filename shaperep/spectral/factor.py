@@ -277,20 +277,27 @@ class QdldlFactor(Factor):
         return self.ordering.live.solver.solve(rhs)
 
 
+def load_pardiso() -> Any:
+    """Load MKL's runtime library once (ctypes handle). Call it *before* threadpoolctl limits
+    are entered, so that they reach MKL."""
+    if _Pardiso._lib is None:
+        path = _mkl_library()
+        if path is None:
+            raise NumericalError("MKL PARDISO is not available (install the 'mkl' wheel)")
+        lib = ctypes.CDLL(path)
+        lib.pardiso.restype = None
+        lib.pardiso.argtypes = [ctypes.c_void_p] * 16
+        _Pardiso._lib = lib
+    return _Pardiso._lib
+
+
 class _Pardiso:
     """Minimal ctypes binding of MKL PARDISO (mtype −2, zero-based CSR upper triangle)."""
 
     _lib: Any = None
 
     def __init__(self, pencil: Pencil, perm: np.ndarray | None = None):
-        if _Pardiso._lib is None:
-            path = _mkl_library()
-            if path is None:
-                raise NumericalError("MKL PARDISO is not available (install the 'mkl' wheel)")
-            lib = ctypes.CDLL(path)
-            lib.pardiso.restype = None
-            lib.pardiso.argtypes = [ctypes.c_void_p] * 16
-            _Pardiso._lib = lib
+        load_pardiso()
         n = pencil.n
         rows = np.repeat(np.arange(n), np.diff(pencil.indptr))
         self.gather = np.flatnonzero(pencil.indices >= rows)

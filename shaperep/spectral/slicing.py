@@ -253,6 +253,9 @@ def eigsh_sliced(stiffness: sp.spmatrix, mass: sp.spmatrix | np.ndarray, k: int,
     -------
     SlicedResult
     """
+    if (ordering is not None and ordering.backend == "pardiso") or (
+            choose_backend(np.shape(stiffness)[0], backend) == "pardiso"):
+        fx.load_pardiso()  # before the thread limit, so that it applies to MKL too
     with threadpool_limits(limits=1):
         return _eigsh_sliced(stiffness, mass, k, workers=workers, backend=backend, tol=tol,
                              ordering=ordering, band=band, shifts=shifts)

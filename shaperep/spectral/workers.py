@@ -8,11 +8,12 @@ mapping (``mmap(-1, …)``): it has no name, so nothing can leak in /dev/shm, an
 only backed when written, so reserving spare rows is free.
 
 Clean-up: workers ignore SIGINT (the parent handles Ctrl-C), die with their parent
-(``PR_SET_PDEATHSIG``), and are terminated by :meth:`Pool.close` whenever the ``with`` block
-ends with an exception. While a pool is open in the main thread, a SIGTERM to the parent is
-turned into ``SystemExit(143)`` (only if no other SIGTERM handler is installed), so the same
-clean-up runs. BLAS/LAPACK (OpenBLAS, MKL) threads in every worker are pinned to 1
-(threadpoolctl), so two workers do not oversubscribe two cores.
+(``PR_SET_PDEATHSIG``), and are terminated when the ``with`` block ends with an exception.
+While a pool is open in the main thread, a SIGTERM to the parent is turned into
+``SystemExit(143)`` (only if no other SIGTERM handler is installed), so the same clean-up
+runs. BLAS/LAPACK (OpenBLAS, MKL) threads are pinned to 1 (threadpoolctl) in the parent
+before the fork and so in every worker: two workers do not oversubscribe two cores.
+(Libraries must be loaded before the pool opens for the limit to reach them.)
 """
 
 from __future__ import annotations
@@ -68,16 +69,15 @@ def _serve(conn: Connection, handler: Callable[[Any], Any], parent: int,
             other.close()
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        with threadpool_limits(limits=1):
-            while True:
-                task = conn.recv()
-                if task is None:
-                    break
-                try:
-                    reply = ("ok", handler(task))
-                except Exception as exc:
-                    reply = ("err", _portable(exc))
-                conn.send(reply)
+        while True:  # thread limits are inherited from the parent (see Pool.__enter__)
+            task = conn.recv()
+            if task is None:
+                break
+            try:
+                reply = ("ok", handler(task))
+            except Exception as exc:
+                reply = ("err", _portable(exc))
+            conn.send(reply)
     except (EOFError, OSError, KeyboardInterrupt):
         status = 1
     finally:
@@ -127,6 +127,9 @@ class Pool:
     def __enter__(self) -> Pool:
         self._guard = contextlib.ExitStack()
         self._guard.enter_context(_sigterm_as_exit())
+        # pin BLAS/OpenMP threads before forking: the children inherit the limits. Calling
+        # threadpoolctl inside a forked child after MKL has run crashes (Intel OpenMP).
+        self._guard.enter_context(threadpool_limits(limits=1))
         if self.workers > 1:
             ctx = mp.get_context("fork")
             parent = os.getpid()
@@ -158,8 +161,7 @@ class Pool:
     def map(self, tasks: Sequence[Any]) -> list[Any]:
         """Run every task; return the results in task order. A task's exception is raised."""
         if not self._procs:
-            with threadpool_limits(limits=1):
-                return [self.handler(task) for task in tasks]
+            return [self.handler(task) for task in tasks]
         results: list[Any] = [None] * len(tasks)
         pending = list(range(len(tasks)))[::-1]
         busy: dict[Connection, int] = {}
