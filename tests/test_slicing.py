@@ -278,6 +278,24 @@ def test_sigterm_stops_workers(tmp_path):
         assert not status.exists() or "zombie" in status.read_text()
 
 
+def test_exactly_repeated_eigenvalues():
+    """Icosahedral symmetry: eigenvalues with multiplicity up to 5, some split by boundaries."""
+    from shaperep.mesh import Mesh
+    from shaperep.procedural import icosphere
+
+    vertices, faces = icosphere(3)  # 642 vertices, no bumps
+    method = methods.get("lbo")
+    stiffness, mass = method.build(Mesh(vertices, faces), **method.resolve({}))
+    stiffness, mass = sp.csr_matrix(stiffness), sp.csr_matrix(mass)
+    dense_lam, dense_phi = scipy.linalg.eigh(stiffness.toarray(), mass.toarray())
+    gaps = np.diff(dense_lam) / dense_lam[1:].clip(1e-12)
+    k = int(np.flatnonzero(gaps[:200] > 1e-6)[-1]) + 1  # the end of a cluster
+    assert np.sum(gaps[1:k] < 1e-10) >= 10  # many exact multiplicities below k
+    for workers in (1, 2):
+        result = eigsh_sliced(stiffness, mass, k, workers=workers, band=12)
+        assert_agrees(result, stiffness, mass, dense_lam, dense_phi[:, :k + 10])
+
+
 def test_small_problem_uses_dense():
     stiffness, mass = build("procedural:bumpy-sphere:2")  # 162 vertices
     result = eigsh_sliced(stiffness, mass, 30)
