@@ -7,6 +7,7 @@ horse runs too when the mesh mirror is available. No timing assertions.
 from __future__ import annotations
 
 import os
+import pickle
 import signal
 import subprocess
 import sys
@@ -150,6 +151,14 @@ def test_ordering_is_reused_across_alpha(sphere4):
     assert reused.ordering is first.ordering
     np.testing.assert_allclose(reused.eigenvalues, fresh.eigenvalues, rtol=1e-13)
     np.testing.assert_allclose(reused.eigenvectors, fresh.eigenvectors, atol=1e-10)
+    # a pickled ordering (another process) keeps the permutation and rebuilds the rest
+    for backend in ("qdldl", "pardiso") if fx.pardiso_available() else ("qdldl",):
+        made = eigsh_sliced(stiffness, mass, 70, workers=1, backend=backend)
+        copy = pickle.loads(pickle.dumps(made.ordering))
+        assert copy.live is None
+        again = eigsh_sliced(stiffness, other, 70, workers=1, ordering=copy)
+        assert again.stats["ordering_reused"] and again.stats["backend"] == backend
+        np.testing.assert_allclose(again.eigenvalues, fresh.eigenvalues, rtol=1e-11, atol=1e-11)
     # another pattern: the ordering is not used
     small, small_mass = build("procedural:bumpy-sphere:3")
     assert not eigsh_sliced(small, small_mass, 20, ordering=first.ordering).stats[

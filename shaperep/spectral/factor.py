@@ -126,7 +126,7 @@ class Ordering:
         the METIS/COLAMD one given to SuperLU), else None (qdldl's internal AMD).
     method : name of the ordering ("amd", "metis", "colamd").
     live : the in-process symbolic object (qdldl solver / PARDISO handle); forked workers
-        inherit a copy. Not picklable; ``perm`` is the part that survives a process boundary.
+        inherit a copy. It is dropped when pickled and rebuilt from ``perm`` on first use.
     """
 
     backend: str
@@ -135,6 +135,9 @@ class Ordering:
     method: str
     perm: np.ndarray | None = None
     live: Any = field(default=None, repr=False)
+
+    def __getstate__(self) -> dict:
+        return {**self.__dict__, "live": None}
 
 
 def qdldl_available() -> bool:
@@ -177,14 +180,7 @@ def metis_permutation(pencil: Pencil) -> tuple[np.ndarray, str]:
 def make_ordering(pencil: Pencil, backend: str) -> Ordering:
     """Symbolic analysis for ``backend`` (qdldl: AMD + etree; PARDISO: METIS + phase 11)."""
     if backend == "qdldl":
-        import qdldl
-
-        live = _QdldlState(pencil)
-        try:
-            live.solver = qdldl.Solver(live.upper(pencil.values(_safe_shift(pencil))), upper=True)
-        except RuntimeError as exc:
-            raise FactorError(f"qdldl symbolic analysis failed ({exc})") from None
-        return Ordering("qdldl", pencil.key, pencil.n, "amd", None, live)
+        return Ordering("qdldl", pencil.key, pencil.n, "amd", None, _qdldl_solver(pencil))
     if backend == "pardiso":
         handle = _Pardiso(pencil)
         return Ordering("pardiso", pencil.key, pencil.n, "metis", handle.perm.copy(), handle)
@@ -192,6 +188,17 @@ def make_ordering(pencil: Pencil, backend: str) -> Ordering:
         perm, method = metis_permutation(pencil)
         return Ordering("superlu", pencil.key, pencil.n, method, perm, None)
     raise NumericalError(f"unknown factorisation backend {backend!r}; known: {BACKENDS}")
+
+
+def _qdldl_solver(pencil: Pencil) -> _QdldlState:
+    import qdldl
+
+    live = _QdldlState(pencil)
+    try:
+        live.solver = qdldl.Solver(live.upper(pencil.values(_safe_shift(pencil))), upper=True)
+    except RuntimeError as exc:
+        raise FactorError(f"qdldl symbolic analysis failed ({exc})") from None
+    return live
 
 
 def _safe_shift(pencil: Pencil) -> float:
@@ -409,5 +416,9 @@ def make_factor(pencil: Pencil, ordering: Ordering) -> Factor:
     """A :class:`Factor` for this process on ``ordering`` (which must match the pattern)."""
     if ordering.key != pencil.key:
         raise NumericalError("the ordering was computed for a different sparsity pattern")
+    if ordering.live is None and ordering.backend == "qdldl":
+        ordering.live = _qdldl_solver(pencil)  # after unpickling: AMD again (cheap)
+    elif ordering.live is None and ordering.backend == "pardiso":
+        ordering.live = _Pardiso(pencil, perm=ordering.perm)  # phase 11 with the stored METIS
     cls = {"qdldl": QdldlFactor, "pardiso": PardisoFactor, "superlu": SuperLUFactor}
     return cls[ordering.backend](pencil, ordering)
