@@ -363,6 +363,7 @@ def _run_bands(pool: Pool, ctx: _Context, intervals: list[tuple[float, float]], 
             row0 = next_row if next_row + m <= ctx.rows.rows else -1
             next_row += m if row0 >= 0 else 0
             tasks.append(("band", lo, hi, m, row0))
+        tasks.sort(key=lambda task: -task[3])  # largest bands first: shorter makespan
         failed = []
         for res in pool.map(tasks):
             if res["ok"] and res["found"] == res["m"] and res["residual"] <= RESIDUAL_FAIL:
