@@ -3,13 +3,16 @@
 Run from the repository root (real meshes from the mirror):
 
     SHAPEREP_MESH_DIR=<mirror> python benchmarks/bench_engine.py --repeats 3 --out results/bench
-    # subsets: --cases horse_ref:300 centaur0:500 ; --with-baseline-160k ; --no-serial
+    # subsets: --cases horse_ref:300 centaur0:500 ; --with-baseline-160k ; --no-serial ;
+    #          --baseline-1thread
 
 Per case and repeat, in this order (interleaved, so load changes hit both alike):
 
 * ``baseline``: what a user would write, ``scipy.sparse.linalg.eigsh(S, k, M=M,
   sigma=-small, which="LM")`` (SuperLU, ARPACK's default start vector and tol, **default BLAS
   threads**);
+* ``baseline1`` (with ``--baseline-1thread``, information): the same, BLAS pinned to 1
+  thread — on a loaded machine the default-threads baseline is slowed by oversubscription;
 * ``ours2``: ``eigsh_sliced(S, M, k, workers=2)``; ``ours1``: the same with ``workers=1``
   (information only; skip with ``--no-serial``).
 
@@ -67,9 +70,12 @@ def child(solver: str, mesh_name: str, k: int, out: str) -> None:
     stats: dict = {}
     cpu0 = os.times()
     start = time.perf_counter()
-    if solver == "baseline":
-        lam, phi = spla.eigsh(stiffness.tocsc(), k, M=mass.tocsc(),
-                              sigma=default_shift(stiffness, mass), which="LM")
+    if solver.startswith("baseline"):
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=1 if solver == "baseline1" else None):
+            lam, phi = spla.eigsh(stiffness.tocsc(), k, M=mass.tocsc(),
+                                  sigma=default_shift(stiffness, mass), which="LM")
         order = np.argsort(lam)
         lam, phi = lam[order], phi[:, order]
     else:
@@ -144,8 +150,12 @@ def bench_case(mesh_name: str, k: int, repeats: int, solvers: list[str], mass) -
                    ratio2=float(base["seconds"]) / row["ours2_s"],
                    max_rel_eig_diff=accuracy(base["lam"], ours["lam"]),
                    subspace_min_sv=subspace(mass, ours["phi"], base["phi"]))
+        row["baseline_cpu_s"] = float(base["cpu"])
         if "ours1_s" in row:
             row["ratio1"] = row["baseline_s"] / row["ours1_s"]
+        if "baseline1" in best:
+            row["baseline1_s"] = float(best["baseline1"]["seconds"])
+            row["ratio2_vs_1thread"] = row["baseline1_s"] / row["ours2_s"]
         row["accurate"] = bool(row["max_rel_eig_diff"] <= 1e-8 and row["res_base"] <= 1e-8
                                and row["res_ours"] <= 1e-8)
     else:
@@ -154,6 +164,7 @@ def bench_case(mesh_name: str, k: int, repeats: int, solvers: list[str], mass) -
 
 
 COLUMNS = ["mesh", "n", "k", "baseline_s", "ours2_s", "ratio2", "ours1_s", "ratio1",
+           "baseline1_s", "ratio2_vs_1thread", "baseline_cpu_s",
            "max_rel_eig_diff", "subspace_min_sv", "res_base", "res_ours", "accurate",
            "rss_base_MiB", "rss_ours_MiB", "rss_ours_workers_MiB", "ours2_cpu_s", "backend",
            "bands", "solves", "factor_s", "solve_s", "arpack_s", "load_min", "load_max"]
@@ -176,6 +187,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default="results/bench", help="directory for engine.csv")
     parser.add_argument("--with-baseline-160k", action="store_true")
     parser.add_argument("--no-serial", action="store_true", help="skip ours with workers=1")
+    parser.add_argument("--baseline-1thread", action="store_true",
+                        help="also time the baseline with BLAS pinned to 1 thread")
     parser.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child:
@@ -192,6 +205,8 @@ def main(argv: list[str] | None = None) -> int:
         solvers = ["ours2"] if args.no_serial else ["ours2", "ours1"]
         if mass.shape[0] < BIG or args.with_baseline_160k:
             solvers.insert(0, "baseline")
+            if args.baseline_1thread:
+                solvers.insert(1, "baseline1")
         rows.append(bench_case(mesh_name, k, args.repeats, solvers, mass))
         del mass
     out = Path(args.out)
