@@ -195,6 +195,16 @@ def test_backend_fallback(sphere4, sphere4_ref, monkeypatch):
     monkeypatch.setattr(fx, "pardiso_available", lambda: False)
     assert slicing.choose_backend(stiffness.shape[0]) == "superlu"
     assert slicing.choose_backend(10**6) == "superlu"
+    monkeypatch.setattr(fx, "qdldl_available", lambda: True)
+    assert slicing.choose_backend(10**6) == "superlu"  # METIS beats qdldl's AMD when large
+    monkeypatch.setattr(fx, "metis_available", lambda: False)
+    assert slicing.choose_backend(10**6) == "qdldl"
+    monkeypatch.setattr(fx, "pardiso_available", lambda: True)
+    assert slicing.choose_backend(10**6) == "pardiso"
+    assert slicing.choose_backend(1000) == "qdldl"
+    monkeypatch.setattr(fx, "qdldl_available", lambda: False)
+    monkeypatch.setattr(fx, "pardiso_available", lambda: False)
+    monkeypatch.setattr(fx, "metis_available", lambda: True)
     result = eigsh_sliced(stiffness, mass, 120, workers=2)
     assert result.stats["backend"] == "superlu" and result.stats["ordering"] == "metis"
     assert_agrees(result, stiffness, mass, *sphere4_ref)

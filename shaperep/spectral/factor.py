@@ -148,6 +148,14 @@ def qdldl_available() -> bool:
     return True
 
 
+def metis_available() -> bool:
+    try:
+        import pymetis  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 def pardiso_available() -> bool:
     return _mkl_library() is not None
 

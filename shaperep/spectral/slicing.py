@@ -43,7 +43,7 @@ from shaperep.spectral import factor as fx
 from shaperep.spectral.workers import Pool, SharedRows
 
 BAND = 30  # target eigenpairs per band
-QDLDL_LIMIT = 25_000  # qdldl below this many unknowns, PARDISO (if installed) above
+QDLDL_LIMIT = 20_000  # qdldl below this many unknowns, PARDISO (if installed) above
 DENSE_LIMIT = 400  # dense LAPACK below this many unknowns
 SEED = 20120101
 MAX_REPAIRS = 4
@@ -76,15 +76,23 @@ class SlicedResult:
 
 
 def choose_backend(n: int, backend: str = "auto") -> str:
-    """"qdldl" for n < QDLDL_LIMIT, else "pardiso" if MKL is present, else qdldl/superlu."""
+    """The factorisation backend for n unknowns (measured, docs/engine_notes.md).
+
+    qdldl (AMD, no pivoting) below QDLDL_LIMIT; above it MKL PARDISO if installed, else
+    SuperLU with METIS (less fill than AMD: faster than qdldl at 40k), else qdldl.
+    """
     if backend != "auto":
         if backend not in fx.BACKENDS:
             raise NumericalError(f"unknown backend {backend!r}; known: auto, "
                                  f"{', '.join(fx.BACKENDS)}")
         return backend
-    if n >= QDLDL_LIMIT and fx.pardiso_available():
+    if n < QDLDL_LIMIT and fx.qdldl_available():
+        return "qdldl"
+    if fx.pardiso_available():
         return "pardiso"
-    return "qdldl" if fx.qdldl_available() else "superlu"
+    if fx.metis_available() or not fx.qdldl_available():
+        return "superlu"
+    return "qdldl"
 
 
 class _Context:
