@@ -265,7 +265,19 @@ def test_worker_failure_cleans_up(sphere4, monkeypatch):
     assert multiprocessing.active_children() == []
 
 
-def test_sigterm_stops_workers(tmp_path):
+def _solve_in_daemon(matrices):
+    return eigsh_sliced(*matrices, 40, workers=2).stats["workers"]
+
+
+def test_inside_a_daemonic_pool_worker(sphere3):
+    import multiprocessing
+
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        assert pool.apply(_solve_in_daemon, (sphere3,)) == 1  # no grandchildren: in-process
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_signal_stops_workers(tmp_path, signum):
     script = tmp_path / "run.py"
     script.write_text(textwrap.dedent("""
         import sys
@@ -289,8 +301,8 @@ def test_sigterm_stops_workers(tmp_path):
     pids = [int(p) for p in proc.stdout.readline().split()]
     assert len(pids) == 2
     time.sleep(0.5)
-    proc.send_signal(signal.SIGTERM)
-    assert proc.wait(timeout=20) == 128 + signal.SIGTERM
+    proc.send_signal(signum)
+    assert proc.wait(timeout=20) in (128 + signum, -signum, 1)  # SystemExit / interrupted
     time.sleep(0.5)
     for pid in pids:
         status = Path(f"/proc/{pid}/status")

@@ -199,7 +199,10 @@ def make_ordering(pencil: Pencil, backend: str) -> Ordering:
 
 
 def _qdldl_solver(pencil: Pencil) -> _QdldlState:
-    import qdldl
+    try:
+        import qdldl
+    except ImportError:
+        raise NumericalError("backend 'qdldl' is not installed (pip install qdldl)") from None
 
     live = _QdldlState(pencil)
     try:

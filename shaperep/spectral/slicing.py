@@ -317,6 +317,7 @@ def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
     rows = SharedRows(int(1.5 * max(k, counts.get(bounds[-1], k))) + 4 * band + 16, n)
     ctx = _Context(pencil, factor, rows, tol)
     with Pool(workers, ctx) as pool:
+        stats["workers"] = pool.workers
         intervals = _count_and_split(pool, bounds, counts, k, band)
         done = _run_bands(pool, ctx, intervals, counts, k, band)
     lam, phi, fixes = _merge(ctx, done, k)

@@ -111,7 +111,8 @@ def _sigterm_as_exit() -> Iterator[None]:
 
 
 class Pool:
-    """``workers`` forked processes running ``handler(task)``; ``workers <= 1`` runs in-process.
+    """``workers`` forked processes running ``handler(task)``; ``workers <= 1`` (or a daemonic
+    calling process, which may not fork children) runs in-process.
 
     Use as a context manager; :meth:`map` returns results in task order whichever worker ran
     them (tasks go to whichever worker is idle), so results do not depend on scheduling.
@@ -120,6 +121,8 @@ class Pool:
     def __init__(self, workers: int, handler: Callable[[Any], Any]):
         self.handler = handler
         self.workers = max(1, int(workers))
+        if mp.current_process().daemon:  # e.g. inside a multiprocessing.Pool worker
+            self.workers = 1  # daemonic processes may not have children: run in-process
         self._procs: list[Any] = []
         self._conns: list[Connection] = []
         self._guard: contextlib.ExitStack | None = None
