@@ -17,7 +17,9 @@ Per case and repeat, in this order (interleaved, so load changes hit both alike)
   (information only; skip with ``--no-serial``).
 
 Every solve runs in a fresh child process (``python benchmarks/bench_engine.py --child …``);
-the time is the solve alone (not the operator build), the peak RSS is the child's
+the time is the solve alone (not the operator build), its CPU time (user + system, the
+workers included) is reported too — on a loaded machine it is the steadier measure — the peak
+RSS is the child's
 ``ru_maxrss`` (its own; the workers' maximum is reported separately), and the machine load
 (1-min average) is recorded before and after. Reported: best of ``--repeats``; accuracy of
 ours against the baseline (max relative eigenvalue difference on λ₂…λ_k, |λ₁| absolutely
@@ -143,6 +145,7 @@ def bench_case(mesh_name: str, k: int, repeats: int, solvers: list[str], mass) -
            "load_min": min(loads), "load_max": max(loads)}
     if "ours1" in best:
         row["ours1_s"] = float(best["ours1"]["seconds"])
+        row["ours1_cpu_s"] = float(best["ours1"]["cpu"])
     if "baseline" in best:
         base = best["baseline"]
         row.update(baseline_s=float(base["seconds"]), res_base=float(base["residual"]),
@@ -155,6 +158,8 @@ def bench_case(mesh_name: str, k: int, repeats: int, solvers: list[str], mass) -
             row["ratio1"] = row["baseline_s"] / row["ours1_s"]
         if "baseline1" in best:
             row["baseline1_s"] = float(best["baseline1"]["seconds"])
+            row["baseline1_cpu_s"] = float(best["baseline1"]["cpu"])
+            row["cpu_ratio_vs_1thread"] = row["baseline1_cpu_s"] / row["ours2_cpu_s"]
             row["ratio2_vs_1thread"] = row["baseline1_s"] / row["ours2_s"]
         row["accurate"] = bool(row["max_rel_eig_diff"] <= 1e-8 and row["res_base"] <= 1e-8
                                and row["res_ours"] <= 1e-8)
@@ -164,7 +169,8 @@ def bench_case(mesh_name: str, k: int, repeats: int, solvers: list[str], mass) -
 
 
 COLUMNS = ["mesh", "n", "k", "baseline_s", "ours2_s", "ratio2", "ours1_s", "ratio1",
-           "baseline1_s", "ratio2_vs_1thread", "baseline_cpu_s",
+           "baseline1_s", "ratio2_vs_1thread", "baseline_cpu_s", "baseline1_cpu_s",
+           "ours1_cpu_s", "cpu_ratio_vs_1thread",
            "max_rel_eig_diff", "subspace_min_sv", "res_base", "res_ours", "accurate",
            "rss_base_MiB", "rss_ours_MiB", "rss_ours_workers_MiB", "ours2_cpu_s", "backend",
            "bands", "solves", "factor_s", "solve_s", "arpack_s", "load_min", "load_max"]
