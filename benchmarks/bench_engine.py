@@ -20,7 +20,8 @@ Every solve runs in a fresh child process (``python benchmarks/bench_engine.py -
 the time is the solve alone (not the operator build), its CPU time (user + system, the
 workers included) is reported too — on a loaded machine it is the steadier measure — the peak
 RSS is the child's
-``ru_maxrss`` (its own; the workers' maximum is reported separately), and the machine load
+``ru_maxrss`` (its own; the workers' maximum is reported separately; ``rss_build`` is the
+peak before the solve, i.e. of building the operator), and the machine load
 (1-min average) is recorded before and after. Reported: best of ``--repeats``; accuracy of
 ours against the baseline (max relative eigenvalue difference on λ₂…λ_k, |λ₁| absolutely
 relative to λ_k), max relative residual ‖Sφ − λMφ‖/‖Sφ‖ of both, and the smallest singular
@@ -70,6 +71,7 @@ def child(solver: str, mesh_name: str, k: int, out: str) -> None:
     stiffness, mass = problem(mesh_name)
     stiffness, mass = sp.csr_matrix(stiffness), sp.csr_matrix(mass)
     stats: dict = {}
+    rss_build = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     cpu0 = os.times()
     start = time.perf_counter()
     if solver.startswith("baseline"):
@@ -92,7 +94,7 @@ def child(solver: str, mesh_name: str, k: int, out: str) -> None:
     keep = {key: stats[key] for key in ("backend", "bands", "factor_s", "solve_s", "arpack_s",
                                         "solves", "plan_s", "analyse_s") if key in stats}
     np.savez(out, lam=lam, phi=phi, seconds=seconds, residual=residual, cpu=cpu,
-             rss=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+             rss=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, rss_build=rss_build,
              rss_workers=resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024,
              stats=json.dumps(keep))
 
@@ -139,6 +141,7 @@ def bench_case(mesh_name: str, k: int, repeats: int, solvers: list[str], mass) -
            "res_ours": float(ours["residual"]),
            "rss_ours_MiB": round(float(ours["rss"]) / 2**20),
            "rss_ours_workers_MiB": round(float(ours["rss_workers"]) / 2**20),
+           "rss_build_MiB": round(float(ours["rss_build"]) / 2**20),
            "backend": ours["stats"].get("backend"), "bands": ours["stats"].get("bands"),
            "factor_s": ours["stats"].get("factor_s"), "solve_s": ours["stats"].get("solve_s"),
            "arpack_s": ours["stats"].get("arpack_s"), "solves": ours["stats"].get("solves"),
@@ -172,7 +175,8 @@ COLUMNS = ["mesh", "n", "k", "baseline_s", "ours2_s", "ratio2", "ours1_s", "rati
            "baseline1_s", "ratio2_vs_1thread", "baseline_cpu_s", "baseline1_cpu_s",
            "ours1_cpu_s", "cpu_ratio_vs_1thread",
            "max_rel_eig_diff", "subspace_min_sv", "res_base", "res_ours", "accurate",
-           "rss_base_MiB", "rss_ours_MiB", "rss_ours_workers_MiB", "ours2_cpu_s", "backend",
+           "rss_base_MiB", "rss_ours_MiB", "rss_ours_workers_MiB", "rss_build_MiB",
+           "ours2_cpu_s", "backend",
            "bands", "solves", "factor_s", "solve_s", "arpack_s", "load_min", "load_max"]
 
 
