@@ -18,7 +18,9 @@ Per case and repeat, in this order (interleaved, so load changes hit both alike)
 
 Every solve runs in a fresh child process (``python benchmarks/bench_engine.py --child …``);
 the time is the solve alone (not the operator build), its CPU time (user + system, the
-workers included) is reported too — on a loaded machine it is the steadier measure — the peak
+workers included) is reported too — on a loaded machine it is the steadier measure — as is
+ours' critical path (parent CPU + the busiest worker's CPU: the wall time to expect on an idle
+machine, ignoring memory-bandwidth contention between the two workers) — the peak
 RSS is the child's
 ``ru_maxrss`` (its own; the workers' maximum is reported separately; ``rss_build`` is the
 peak before the solve, i.e. of building the operator), and the machine load
@@ -92,7 +94,8 @@ def child(solver: str, mesh_name: str, k: int, out: str) -> None:
     cpu = sum(cpu1[i] - cpu0[i] for i in range(4))
     residual = float(relative_residuals(stiffness, mass, lam, phi).max())
     keep = {key: stats[key] for key in ("backend", "bands", "factor_s", "solve_s", "arpack_s",
-                                        "solves", "plan_s", "analyse_s") if key in stats}
+                                        "solves", "plan_s", "analyse_s", "critical_path_s",
+                                        "parent_cpu_s", "worker_cpu_s") if key in stats}
     np.savez(out, lam=lam, phi=phi, seconds=seconds, residual=residual, cpu=cpu,
              rss=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, rss_build=rss_build,
              rss_workers=resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024,
@@ -145,6 +148,7 @@ def bench_case(mesh_name: str, k: int, repeats: int, solvers: list[str], mass) -
            "backend": ours["stats"].get("backend"), "bands": ours["stats"].get("bands"),
            "factor_s": ours["stats"].get("factor_s"), "solve_s": ours["stats"].get("solve_s"),
            "arpack_s": ours["stats"].get("arpack_s"), "solves": ours["stats"].get("solves"),
+           "ours2_critical_s": ours["stats"].get("critical_path_s"),
            "load_min": min(loads), "load_max": max(loads)}
     if "ours1" in best:
         row["ours1_s"] = float(best["ours1"]["seconds"])
@@ -163,6 +167,9 @@ def bench_case(mesh_name: str, k: int, repeats: int, solvers: list[str], mass) -
             row["baseline1_s"] = float(best["baseline1"]["seconds"])
             row["baseline1_cpu_s"] = float(best["baseline1"]["cpu"])
             row["cpu_ratio_vs_1thread"] = row["baseline1_cpu_s"] / row["ours2_cpu_s"]
+            if row["ours2_critical_s"]:
+                row["critical_ratio_vs_1thread"] = (row["baseline1_cpu_s"]
+                                                    / row["ours2_critical_s"])
             row["ratio2_vs_1thread"] = row["baseline1_s"] / row["ours2_s"]
         row["accurate"] = bool(row["max_rel_eig_diff"] <= 1e-8 and row["res_base"] <= 1e-8
                                and row["res_ours"] <= 1e-8)
@@ -173,7 +180,7 @@ def bench_case(mesh_name: str, k: int, repeats: int, solvers: list[str], mass) -
 
 COLUMNS = ["mesh", "n", "k", "baseline_s", "ours2_s", "ratio2", "ours1_s", "ratio1",
            "baseline1_s", "ratio2_vs_1thread", "baseline_cpu_s", "baseline1_cpu_s",
-           "ours1_cpu_s", "cpu_ratio_vs_1thread",
+           "ours1_cpu_s", "cpu_ratio_vs_1thread", "ours2_critical_s", "critical_ratio_vs_1thread",
            "max_rel_eig_diff", "subspace_min_sv", "res_base", "res_ours", "accurate",
            "rss_base_MiB", "rss_ours_MiB", "rss_ours_workers_MiB", "rss_build_MiB",
            "ours2_cpu_s", "backend",

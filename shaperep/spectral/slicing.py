@@ -271,7 +271,7 @@ def eigsh_sliced(stiffness: sp.spmatrix, mass: sp.spmatrix | np.ndarray, k: int,
 
 def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
                   shifts) -> SlicedResult:
-    wall = time.perf_counter()
+    wall, cpu0 = time.perf_counter(), time.process_time()
     pencil = fx.Pencil.build(stiffness, mass)
     n = pencil.n
     if not 1 <= k < n:
@@ -320,6 +320,7 @@ def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
         stats["workers"] = pool.workers
         intervals = _count_and_split(pool, bounds, counts, k, band)
         done = _run_bands(pool, ctx, intervals, counts, k, band)
+    stats["worker_cpu_s"] = pool.cpu_seconds
     lam, phi, fixes = _merge(ctx, done, k)
     stats["reorthogonalised_pairs"] = fixes
     start = time.perf_counter()
@@ -329,6 +330,11 @@ def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
     phi[phi[np.arange(k), big] < 0] *= -1.0
     _band_stats(stats, done, counts)
     stats["wall_s"] = time.perf_counter() - wall
+    # CPU of the parent (planning, merge, checks: it idles while the workers run) plus the
+    # busiest worker: the wall time to expect on an otherwise idle machine
+    stats["parent_cpu_s"] = time.process_time() - cpu0 - (
+        0.0 if pool.workers > 1 else sum(pool.cpu_seconds))
+    stats["critical_path_s"] = stats["parent_cpu_s"] + max(pool.cpu_seconds)
     return SlicedResult(lam, phi.T, stats, ordering)
 
 

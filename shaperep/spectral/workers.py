@@ -26,6 +26,7 @@ import os
 import pickle
 import signal
 import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from multiprocessing.connection import Connection, wait
 from typing import Any
@@ -73,10 +74,11 @@ def _serve(conn: Connection, handler: Callable[[Any], Any], parent: int,
             task = conn.recv()
             if task is None:
                 break
+            start = time.process_time()
             try:
-                reply = ("ok", handler(task))
+                reply = ("ok", handler(task), time.process_time() - start)
             except Exception as exc:
-                reply = ("err", _portable(exc))
+                reply = ("err", _portable(exc), time.process_time() - start)
             conn.send(reply)
     except (EOFError, OSError, KeyboardInterrupt):
         status = 1
@@ -126,6 +128,7 @@ class Pool:
         self._procs: list[Any] = []
         self._conns: list[Connection] = []
         self._guard: contextlib.ExitStack | None = None
+        self.cpu_seconds = [0.0] * self.workers  # CPU time of the tasks each worker ran
 
     def __enter__(self) -> Pool:
         self._guard = contextlib.ExitStack()
@@ -164,7 +167,11 @@ class Pool:
     def map(self, tasks: Sequence[Any]) -> list[Any]:
         """Run every task; return the results in task order. A task's exception is raised."""
         if not self._procs:
-            return [self.handler(task) for task in tasks]
+            start = time.process_time()
+            try:
+                return [self.handler(task) for task in tasks]
+            finally:
+                self.cpu_seconds[0] += time.process_time() - start
         results: list[Any] = [None] * len(tasks)
         pending = list(range(len(tasks)))[::-1]
         busy: dict[Connection, int] = {}
@@ -180,7 +187,8 @@ class Pool:
             for conn in wait(list(busy)):
                 index = busy.pop(conn)  # type: ignore[call-overload]
                 try:
-                    status, value = conn.recv()
+                    status, value, cpu = conn.recv()
+                    self.cpu_seconds[self._conns.index(conn)] += cpu
                 except (EOFError, OSError):
                     raise NumericalError("a band worker process died") from None
                 if status == "ok":
