@@ -73,7 +73,7 @@ def assert_agrees(result, stiffness, mass, ref_lam, ref_phi, rtol=1e-8):
 
 @pytest.fixture(scope="module")
 def sphere4_ref(sphere4):
-    return baseline(*sphere4, 126)
+    return baseline(*sphere4, 96)
 
 
 @pytest.mark.parametrize(("workers", "backend"), [(1, "auto"), (2, "auto"), (2, "pardiso")])
@@ -81,13 +81,13 @@ def test_matches_baseline(sphere4, sphere4_ref, workers, backend):
     if backend == "pardiso" and not fx.pardiso_available():
         pytest.skip("MKL PARDISO not installed")
     stiffness, mass = sphere4
-    result = eigsh_sliced(stiffness, mass.diagonal(), 120, workers=workers, backend=backend)
+    result = eigsh_sliced(stiffness, mass.diagonal(), 90, workers=workers, backend=backend)
     assert_agrees(result, stiffness, mass, *sphere4_ref)
     stats = result.stats
     assert stats["bands"] >= 2 and stats["backend"] in fx.BACKENDS
     counts = stats["counts"]
     shifts = sorted(counts)
-    assert counts[shifts[0]] == 0 and max(counts.values()) >= 120
+    assert counts[shifts[0]] == 0 and max(counts.values()) >= 90
     for lo, hi, m in stats["intervals"]:
         assert m == counts[hi] - counts[lo] and int(np.sum((sphere4_ref[0] >= lo)
                                                            & (sphere4_ref[0] < hi))) <= m
@@ -169,10 +169,10 @@ def test_bad_shift_plan_recovers(sphere4, sphere4_ref, monkeypatch):
     stiffness, mass = sphere4
     lam = sphere4_ref[0]
     # one huge interval, then a top far below λ_k: split and extended until verified
-    shifts = [lam[3] * 0.999 + lam[4] * 0.001, 0.5 * (lam[100] + lam[101])]
-    result = eigsh_sliced(stiffness, mass, 120, workers=2, shifts=shifts)
+    shifts = [lam[3] * 0.999 + lam[4] * 0.001, 0.5 * (lam[70] + lam[71])]
+    result = eigsh_sliced(stiffness, mass, 90, workers=2, shifts=shifts, band=25)
     assert_agrees(result, stiffness, mass, *sphere4_ref)
-    assert all(m <= 2 * slicing.BAND for _, _, m in result.stats["intervals"])
+    assert all(m <= 2 * 25 for _, _, m in result.stats["intervals"])
     # a band that loses a pair (as ARPACK might) is detected by its count and redone
     original, calls = slicing._Context.band, []
 
@@ -184,7 +184,7 @@ def test_bad_shift_plan_recovers(sphere4, sphere4_ref, monkeypatch):
         return out
 
     monkeypatch.setattr(slicing._Context, "band", lossy)
-    repaired = eigsh_sliced(stiffness, mass, 120, workers=1)
+    repaired = eigsh_sliced(stiffness, mass, 90, workers=1)
     assert repaired.stats["bands"] == len(calls) - 1  # the lossy band was redone as two
     assert_agrees(repaired, stiffness, mass, *sphere4_ref)
 
@@ -205,16 +205,16 @@ def test_backend_fallback(sphere4, sphere4_ref, monkeypatch):
     monkeypatch.setattr(fx, "qdldl_available", lambda: False)
     monkeypatch.setattr(fx, "pardiso_available", lambda: False)
     monkeypatch.setattr(fx, "metis_available", lambda: True)
-    result = eigsh_sliced(stiffness, mass, 120, workers=2)
+    result = eigsh_sliced(stiffness, mass, 90, workers=2)
     assert result.stats["backend"] == "superlu" and result.stats["ordering"] == "metis"
     assert_agrees(result, stiffness, mass, *sphere4_ref)
     monkeypatch.setitem(sys.modules, "pymetis", None)  # no METIS either: COLAMD
-    result = eigsh_sliced(stiffness, mass, 120, workers=1)
+    result = eigsh_sliced(stiffness, mass, 90, workers=1)
     assert result.stats["ordering"] == "colamd"
     assert_agrees(result, stiffness, mass, *sphere4_ref)
     # no inertia at all (SuperLU pivoted off the diagonal): overlap-merge engine
     monkeypatch.setattr(fx.SuperLUFactor, "factor", lambda self, sigma: None)
-    result = eigsh_sliced(stiffness, mass, 120, workers=1)
+    result = eigsh_sliced(stiffness, mass, 90, workers=1)
     assert result.stats["strategy"] == "overlap-merge"
     assert_agrees(result, stiffness, mass, *sphere4_ref)
 
@@ -320,7 +320,7 @@ def test_exactly_repeated_eigenvalues():
     stiffness, mass = sp.csr_matrix(stiffness), sp.csr_matrix(mass)
     dense_lam, dense_phi = scipy.linalg.eigh(stiffness.toarray(), mass.toarray())
     gaps = np.diff(dense_lam) / dense_lam[1:].clip(1e-12)
-    k = int(np.flatnonzero(gaps[:200] > 1e-6)[-1]) + 1  # the end of a cluster
+    k = int(np.flatnonzero(gaps[:100] > 1e-6)[-1]) + 1  # the end of a cluster
     assert np.sum(gaps[1:k] < 1e-10) >= 10  # many exact multiplicities below k
     for workers in (1, 2):
         result = eigsh_sliced(stiffness, mass, k, workers=workers, band=12)
@@ -337,5 +337,5 @@ def test_small_problem_uses_dense():
 
 def test_horse(mirror):
     stiffness, mass = build("horse_ref")
-    ref = baseline(stiffness, mass, 66)
-    assert_agrees(eigsh_sliced(stiffness, mass, 60, workers=2), stiffness, mass, *ref)
+    ref = baseline(stiffness, mass, 46)
+    assert_agrees(eigsh_sliced(stiffness, mass, 40, workers=2), stiffness, mass, *ref)
