@@ -29,7 +29,7 @@ from shaperep.mesh import load_mesh
 from shaperep.spectral import factor as fx
 from shaperep.spectral import slicing
 from shaperep.spectral.slicing import SlicingError, eigsh_sliced
-from shaperep.spectral.workers import Pool
+from shaperep.spectral.workers import BandSolver, Pool
 
 
 def build(mesh_name: str, alpha: float = 0.5, **extra) -> tuple[sp.csr_matrix, sp.csr_matrix]:
@@ -174,7 +174,7 @@ def test_bad_shift_plan_recovers(sphere4, sphere4_ref, monkeypatch):
     assert_agrees(result, stiffness, mass, *sphere4_ref)
     assert all(m <= 2 * 25 for _, _, m in result.stats["intervals"])
     # a band that loses a pair (as ARPACK might) is detected by its count and redone
-    original, calls = slicing._Context.band, []
+    original, calls = BandSolver.band, []
 
     def lossy(self, lo, hi, m, row0):
         out = original(self, lo, hi, m, row0)
@@ -183,7 +183,7 @@ def test_bad_shift_plan_recovers(sphere4, sphere4_ref, monkeypatch):
             out["lam"], out["found"] = out["lam"][:-1], out["found"] - 1
         return out
 
-    monkeypatch.setattr(slicing._Context, "band", lossy)
+    monkeypatch.setattr(BandSolver, "band", lossy)
     repaired = eigsh_sliced(stiffness, mass, 90, workers=1)
     assert repaired.stats["bands"] == len(calls) - 1  # the lossy band was redone as two
     assert_agrees(repaired, stiffness, mass, *sphere4_ref)
@@ -259,7 +259,7 @@ def test_worker_failure_cleans_up(sphere4, monkeypatch):
     def broken(self, lo, hi, m, row0):
         raise ValueError("boom in a band")
 
-    monkeypatch.setattr(slicing._Context, "band", broken)
+    monkeypatch.setattr(BandSolver, "band", broken)
     with pytest.raises(ValueError, match="boom in a band"):
         eigsh_sliced(*sphere4, 60, workers=2)
     assert multiprocessing.active_children() == []

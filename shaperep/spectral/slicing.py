@@ -14,7 +14,8 @@ Method (docs/engine_notes.md has the measurements):
 3. Every interval [σ_j, σ_{j+1}) is an independent band: ARPACK shift-invert at its centre
    asks for its m_j = N(σ_{j+1}) − N(σ_j) eigenvalues (the m_j nearest the centre) plus a
    small margin and keeps those inside. Bands run in ``workers`` processes
-   (:mod:`shaperep.spectral.workers`), eigenvectors come back through shared memory.
+   (:mod:`shaperep.spectral.workers`, which also holds the band kernel), eigenvectors come
+   back through shared memory.
 4. Verification: each interval must yield exactly m_j pairs (else it is split and redone);
    N(σ₀) = 0, so the union is exactly the N(t) smallest; a final count at a shift between
    λ_k and λ_{k+1} must be k. Neighbouring bands are checked for M-orthogonality (a
@@ -40,21 +41,15 @@ from threadpoolctl import threadpool_limits
 
 from shaperep.errors import NumericalError
 from shaperep.spectral import factor as fx
-from shaperep.spectral.workers import Pool, SharedRows
+from shaperep.spectral.workers import SEED, BandSolver, Pool, SharedRows, SlicingError, count
 
 BAND = 30  # target eigenpairs per band
 QDLDL_LIMIT = 20_000  # qdldl below this many unknowns, PARDISO (if installed) above
 DENSE_LIMIT = 400  # dense LAPACK below this many unknowns
-SEED = 20120101
 MAX_REPAIRS = 4
 ORTHO_FIX = 1e-10  # |φ_iᵀ M φ_j| between neighbouring bands above this: Rayleigh–Ritz
 RESIDUAL_FAIL = 1e-6  # a band whose pairs are worse than this is redone (split)
-RESIDUAL_GOAL = 1e-9  # a band whose pairs are worse than this is re-run with tol / 100
 TOL = 1e-10  # ARPACK tolerance: 1e-8 leaves band-edge pairs at residuals up to 1e-8
-
-
-class SlicingError(NumericalError):
-    """Spectrum slicing could not produce verified eigenpairs."""
 
 
 @dataclass(eq=False)
@@ -93,113 +88,6 @@ def choose_backend(n: int, backend: str = "auto") -> str:
     if fx.metis_available() or not fx.qdldl_available():
         return "superlu"
     return "qdldl"
-
-
-class _Context:
-    """Everything a band or count task needs; built before the workers fork."""
-
-    def __init__(self, pencil: fx.Pencil, factor: fx.Factor, rows: SharedRows, tol: float):
-        self.pencil, self.factor, self.rows, self.tol = pencil, factor, rows, tol
-        n = pencil.n
-        self.v0 = np.random.default_rng(SEED).standard_normal(n)
-        self.stiffness = sp.csr_matrix((pencil.s_data, pencil.indices, pencil.indptr), (n, n))
-        self.mass = sp.csr_matrix((pencil.m_data, pencil.indices, pencil.indptr), (n, n))
-        d = pencil.mass_diag
-        self.sq = None if d is None else np.sqrt(d)
-        self.s_norm = float(spla.norm(self.stiffness, 1))
-
-    def __call__(self, task: tuple) -> Any:
-        if task[0] == "count":
-            return count(self.factor, task[1])
-        return self.band(*task[1:])
-
-    def band(self, lo: float, hi: float, m: int, row0: int) -> dict:
-        """The m eigenpairs in [lo, hi): shift-invert at the centre, written to rows."""
-        n, out = self.pencil.n, {"lo": lo, "hi": hi, "m": m, "ok": False}
-        centre = 0.5 * (lo + hi)
-        start = time.perf_counter()
-        for attempt in range(4):
-            try:
-                self.factor.factor(centre)
-                break
-            except fx.FactorError:
-                centre += (hi - lo) * 1e-3 * (attempt + 1)
-        else:
-            out["error"] = "no stable factorisation at the band centre"
-            return out
-        out["factor_s"] = time.perf_counter() - start
-        nev = min(m + max(2, math.ceil(0.05 * m)), n - 2)
-        out.update(solve_s=0.0, arpack_s=0.0, solves=0, sigma=centre, tightened=0)
-        tol = self.tol
-        for _ in range(2):
-            try:
-                lam, vec = self._arpack(centre, nev, tol, out)
-            except spla.ArpackNoConvergence:
-                out["error"] = "ARPACK did not converge"
-                return out
-            inside = np.flatnonzero((lam >= lo) & (lam < hi))
-            inside = inside[np.argsort(lam[inside], kind="stable")]
-            lam, vec = lam[inside], vec[:, inside]
-            out["residual"] = float(self.residuals(lam, vec).max(initial=0.0))
-            if out["residual"] <= RESIDUAL_GOAL:
-                break
-            tol, out["tightened"] = tol * 1e-2, 1
-        out.update(lam=lam, found=len(lam), ok=True, vecs=None, row0=row0)
-        if row0 >= 0 and len(lam) <= m:  # rows row0 … row0 + m − 1 are this band's
-            self.rows.array[row0:row0 + len(lam)] = vec.T
-        else:
-            out["vecs"] = vec
-        return out
-
-    def _arpack(self, centre: float, nev: int, tol: float,
-                out: dict) -> tuple[np.ndarray, np.ndarray]:
-        """nev eigenpairs nearest ``centre``, shift-invert on the current factorisation."""
-        n = self.pencil.n
-        ncv = min(n - 1, max(2 * nev + 1, 20))
-        solve = self.factor.solve
-
-        def timed(x: np.ndarray) -> np.ndarray:
-            t = time.perf_counter()
-            y = solve(x)
-            out["solve_s"] += time.perf_counter() - t
-            out["solves"] += 1
-            return y
-
-        start, solve_before = time.perf_counter(), out["solve_s"]
-        try:
-            if self.sq is not None:
-                sq = self.sq
-                op = spla.LinearOperator((n, n), dtype=np.float64,
-                                         matvec=lambda v: sq * timed(sq * v.ravel()))
-                mu, vec = spla.eigsh(op, nev, which="LM", v0=self.v0, tol=tol, ncv=ncv)
-                return centre + 1.0 / mu, vec / sq[:, None]
-            inv = spla.LinearOperator((n, n), dtype=np.float64,
-                                      matvec=lambda v: timed(np.ravel(v)))
-            return spla.eigsh(spla.aslinearoperator(self.stiffness), nev, M=self.mass,
-                              sigma=centre, OPinv=inv, which="LM", v0=self.v0, tol=tol,
-                              ncv=ncv)
-        finally:
-            out["arpack_s"] += time.perf_counter() - start - (out["solve_s"] - solve_before)
-
-    def residuals(self, lam: np.ndarray, vec: np.ndarray) -> np.ndarray:
-        """(m,) ‖Sφ − λMφ‖ / ‖Sφ‖ (backward error ‖r‖ / (‖S‖₁‖φ‖) for λ ≈ 0)."""
-        s_phi = self.stiffness @ vec
-        r = np.linalg.norm(s_phi - (self.mass @ vec) * lam, axis=0)
-        s = np.linalg.norm(s_phi, axis=0)
-        null = np.abs(lam) <= 1e-9 * max(float(np.abs(lam).max(initial=0.0)), 1e-300)
-        return np.where(null, r / (self.s_norm * np.linalg.norm(vec, axis=0)),
-                        r / np.maximum(s, 1e-300))
-
-
-def count(factor: fx.Factor, sigma: float) -> tuple[float, int | None]:
-    """(σ', N(σ')) with σ' = σ or σ nudged up by ≤ 1e-5 relative if S − σM factors badly."""
-    for attempt in range(5):
-        shifted = sigma + attempt * 2e-6 * max(abs(sigma), 1e-300)
-        try:
-            return shifted, factor.factor(shifted)
-        except fx.FactorError:
-            continue
-    raise SlicingError(f"S − σM cannot be factored stably near σ = {sigma:.6g}")
 
 
 def _find_top(factor: fx.Factor, k: int, area: float, sigma0: float) -> tuple[float, int, dict]:
@@ -315,7 +203,7 @@ def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
     stats["plan_s"] = time.perf_counter() - start
     stats["top_counts"] = tried
     rows = SharedRows(int(1.5 * max(k, counts.get(bounds[-1], k))) + 4 * band + 16, n)
-    ctx = _Context(pencil, factor, rows, tol)
+    ctx = BandSolver(pencil, factor, rows, tol)
     with Pool(workers, ctx) as pool:
         stats["workers"] = pool.workers
         intervals = _count_and_split(pool, bounds, counts, k, band)
@@ -366,7 +254,7 @@ def _count_and_split(pool: Pool, bounds: list[float], counts: dict, k: int,
     return [(a, b) for a, b in itertools.pairwise(bounds) if counts[b] > counts[a]]
 
 
-def _run_bands(pool: Pool, ctx: _Context, intervals: list[tuple[float, float]], counts: dict,
+def _run_bands(pool: Pool, ctx: BandSolver, intervals: list[tuple[float, float]], counts: dict,
                k: int, band: int) -> list[dict]:
     """Solve every interval; an interval whose band fails or misses pairs is split, redone."""
     done: list[dict] = []
@@ -399,7 +287,7 @@ def _run_bands(pool: Pool, ctx: _Context, intervals: list[tuple[float, float]], 
                        f"repairs, near λ = {failed[0][0]:.6g}")
 
 
-def _merge(ctx: _Context, done: list[dict], k: int) -> tuple[np.ndarray, np.ndarray, int]:
+def _merge(ctx: BandSolver, done: list[dict], k: int) -> tuple[np.ndarray, np.ndarray, int]:
     """Stack the bands' rows in order, Rayleigh–Ritz non-orthogonal neighbours, keep k.
 
     Returns eigenvalues (k,), eigenvector rows (k, n) (row i = φ_i) and the number of fixes.
@@ -429,7 +317,7 @@ def _merge(ctx: _Context, done: list[dict], k: int) -> tuple[np.ndarray, np.ndar
     return lam[:k].copy(), phi[:k], fixes
 
 
-def _mass_times(ctx: _Context, rows: np.ndarray) -> np.ndarray:
+def _mass_times(ctx: BandSolver, rows: np.ndarray) -> np.ndarray:
     """M Φ for Φ given as rows (p, n): returns (n, p)."""
     if ctx.sq is not None:
         return (rows * (ctx.sq * ctx.sq)).T
