@@ -5,19 +5,17 @@ shift σ gives the same pattern and one symbolic analysis (an :class:`Ordering`)
 shift and every mass with that pattern. :func:`make_factor` returns a per-process
 :class:`Factor` with ``factor(σ) -> negative-pivot count or None`` and ``solve(b)``.
 
-Backends (see docs/engine_notes.md):
+Backends (measurements in docs/engine_notes.md):
 
-* ``"qdldl"`` (wheel ``qdldl``): LDLᵀ without pivoting, AMD ordering (internal, not settable);
-  1×1 pivots only, so the negative entries of D are the inertia count. ``Solver.update`` does
-  not report a zero pivot (it returns D with a 0 or garbage), so every factorisation is checked
-  (finite, non-tiny pivots, backward error of a probe solve).
-* ``"pardiso"`` (wheel ``mkl``, e.g. via ``pypardiso``): MKL PARDISO, real symmetric
-  indefinite (mtype −2), Bunch–Kaufman pivoting, METIS ordering computed once (phase 11);
-  inertia from iparm(22)/(23), which accounts for 2×2 pivots. Perturbed pivots make the count
-  unreliable and are reported as a failure.
-* ``"superlu"`` (scipy only): SuperLU on P A Pᵀ with a METIS ordering (``pymetis``; COLAMD when
-  it is missing), symmetric mode, diagonal pivots. When no off-diagonal pivot was taken
-  (perm_r = identity) U = D Lᵀ and the signs of diag(U) are the inertia; otherwise ``None``.
+* ``"qdldl"``: LDLᵀ without pivoting (1×1 pivots: the negative entries of D are the count),
+  internal AMD. ``Solver.update`` reports no zero pivot (it returns D with a 0, or garbage if
+  the pattern changed), so every factorisation is checked: finite non-tiny pivots, and the
+  backward error of a probe solve.
+* ``"pardiso"`` (wheel ``mkl``): MKL PARDISO, symmetric indefinite (mtype −2), Bunch–Kaufman,
+  METIS once (phase 11); the count is iparm(23), 2×2 pivots included; perturbed pivots fail.
+* ``"superlu"`` (scipy): SuperLU on P A Pᵀ, P from METIS (``pymetis``; else COLAMD), symmetric
+  mode, diagonal pivots; if no off-diagonal pivot was taken (perm_r = perm_c) U = D Lᵀ and
+  diag(U) gives the count, otherwise ``None``.
 """
 
 from __future__ import annotations
@@ -25,6 +23,7 @@ from __future__ import annotations
 import ctypes
 import glob
 import hashlib
+import importlib
 import os
 import sys
 import weakref
@@ -99,9 +98,6 @@ class Pencil:
         """(nnz,) values of S − σM on the pattern."""
         return self.s_data - sigma * self.m_data
 
-    def matrix(self, sigma: float) -> sp.csr_matrix:
-        return sp.csr_matrix((self.values(sigma), self.indices, self.indptr), (self.n, self.n))
-
 
 def _gather(pattern: sp.csr_matrix, matrix: sp.csr_matrix) -> np.ndarray:
     """Values of ``matrix`` at the positions of ``pattern`` (0 where it has none), (nnz,)."""
@@ -140,20 +136,20 @@ class Ordering:
         return {**self.__dict__, "live": None}
 
 
-def qdldl_available() -> bool:
+def _importable(name: str) -> bool:
     try:
-        import qdldl  # noqa: F401
+        importlib.import_module(name)
     except ImportError:
         return False
     return True
+
+
+def qdldl_available() -> bool:
+    return _importable("qdldl")
 
 
 def metis_available() -> bool:
-    try:
-        import pymetis  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    return _importable("pymetis")
 
 
 def pardiso_available() -> bool:
@@ -235,12 +231,11 @@ class Factor:
         self._probe = np.cos(np.arange(n, dtype=np.float64))
 
     def factor(self, sigma: float) -> int | None:
-        """Factor S − σM; return the number of eigenvalues of S φ = λ M φ below σ, or None if
-        the backend cannot tell. Raises :class:`FactorError` if singular or unstable."""
+        """Factor S − σM; return N(σ) (None if the backend cannot tell); FactorError if bad."""
         raise NotImplementedError
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """(S − σM)⁻¹ rhs for rhs of shape (n,)."""
+        """(S − σM)⁻¹ rhs, rhs (n,)."""
         raise NotImplementedError
 
     def _check(self, values: np.ndarray, pivots: np.ndarray | None) -> None:
@@ -260,16 +255,14 @@ class Factor:
 
 
 class _QdldlState:
+    """qdldl's solver and the gather from pencil values to its upper-triangle CSC."""
+
     def __init__(self, pencil: Pencil):
-        n = pencil.n
-        rows = np.repeat(np.arange(n), np.diff(pencil.indptr))
-        keep = np.flatnonzero(pencil.indices >= rows)
-        # upper triangle in CSC (column j holds rows i ≤ j); data = 1 + position in the pencil
-        upper = sp.coo_matrix((keep.astype(np.float64) + 1, (rows[keep], pencil.indices[keep])),
-                              (n, n)).tocsc()
-        upper.sort_indices()
-        self.gather = upper.data.astype(np.int64) - 1
-        self.indptr, self.indices, self.n = upper.indptr, upper.indices, n
+        rows = np.repeat(np.arange(pencil.n), np.diff(pencil.indptr))
+        self.gather = np.flatnonzero(pencil.indices <= rows)  # CSR lower = CSC upper (A = Aᵀ)
+        counts = np.bincount(rows[self.gather], minlength=pencil.n)
+        self.indptr = np.concatenate([[0], np.cumsum(counts)])
+        self.indices, self.n = pencil.indices[self.gather], pencil.n
         self.solver: Any = None
 
     def upper(self, values: np.ndarray) -> sp.csc_matrix:
@@ -335,31 +328,31 @@ class _Pardiso:
         self.a[:] = pencil.values(_safe_shift(pencil))[self.gather]
         self.call(11)
         ip[4] = 0
-        self._out = np.zeros(n)
-        weakref.finalize(self, _Pardiso._free, self.pt, self.iparm, self.ia, self.ja, n)
+        weakref.finalize(self, _pardiso, self.pt, self.iparm, -1, n, np.zeros(1), self.ia,
+                         self.ja, None)
 
     def call(self, phase: int, rhs: np.ndarray | None = None, out: np.ndarray | None = None):
-        i32, err = ctypes.c_int32, ctypes.c_int32(0)
-        self._lib.pardiso(
-            self.pt.ctypes.data, ctypes.byref(i32(1)), ctypes.byref(i32(1)),
-            ctypes.byref(i32(-2)), ctypes.byref(i32(phase)), ctypes.byref(i32(self.n)),
-            self.a.ctypes.data, self.ia.ctypes.data, self.ja.ctypes.data, self.perm.ctypes.data,
-            ctypes.byref(i32(1)), self.iparm.ctypes.data, ctypes.byref(i32(0)),
-            None if rhs is None else rhs.ctypes.data, None if out is None else out.ctypes.data,
-            ctypes.byref(err))
-        if err.value != 0:
-            raise FactorError(f"PARDISO phase {phase} failed with error {err.value}")
+        err = _pardiso(self.pt, self.iparm, phase, self.n, self.a, self.ia, self.ja, self.perm,
+                       rhs, out)
+        if err != 0:
+            raise FactorError(f"PARDISO phase {phase} failed with error {err}")
 
-    @staticmethod
-    def _free(pt, iparm, ia, ja, n) -> None:
-        if _Pardiso._lib is None or not pt.any():
-            return
-        i32, err, dummy = ctypes.c_int32, ctypes.c_int32(0), np.zeros(1)
-        _Pardiso._lib.pardiso(pt.ctypes.data, ctypes.byref(i32(1)), ctypes.byref(i32(1)),
-                              ctypes.byref(i32(-2)), ctypes.byref(i32(-1)),
-                              ctypes.byref(i32(n)), dummy.ctypes.data, ia.ctypes.data,
-                              ja.ctypes.data, None, ctypes.byref(i32(1)), iparm.ctypes.data,
-                              ctypes.byref(i32(0)), None, None, ctypes.byref(err))
+
+def _pardiso(pt, iparm, phase, n, a, ia, ja, perm, rhs=None, out=None) -> int:
+    """One ``pardiso(…)`` call (maxfct = mnum = 1, mtype = −2, nrhs = 1); the error code."""
+    if _Pardiso._lib is None or (phase < 0 and not pt.any()):
+        return 0
+    i32, err = ctypes.c_int32, ctypes.c_int32(0)
+
+    def ptr(x):
+        return None if x is None else x.ctypes.data
+
+    _Pardiso._lib.pardiso(
+        pt.ctypes.data, ctypes.byref(i32(1)), ctypes.byref(i32(1)), ctypes.byref(i32(-2)),
+        ctypes.byref(i32(phase)), ctypes.byref(i32(n)), ptr(a), ptr(ia), ptr(ja), ptr(perm),
+        ctypes.byref(i32(1)), iparm.ctypes.data, ctypes.byref(i32(0)), ptr(rhs), ptr(out),
+        ctypes.byref(err))
+    return int(err.value)
 
 
 class PardisoFactor(Factor):
@@ -395,24 +388,19 @@ class SuperLUFactor(Factor):
         self._lu: Any = None
 
     def factor(self, sigma: float) -> int | None:
-        self.sigma = float(sigma)
-        values = self.pencil.values(sigma)
-        a = sp.csr_matrix((values, self.pencil.indices, self.pencil.indptr),
-                          (self.pencil.n, self.pencil.n))
-        if not self.colamd:
-            a = a[self.perm][:, self.perm]
+        self.sigma, values, n = float(sigma), self.pencil.values(sigma), self.pencil.n
+        a = sp.csc_matrix((values, self.pencil.indices, self.pencil.indptr), (n, n))  # A = Aᵀ
+        spec = "COLAMD" if self.colamd else "NATURAL"
         try:
-            self._lu = spla.splu(sp.csc_matrix(a), permc_spec="COLAMD" if self.colamd
-                                 else "NATURAL", diag_pivot_thresh=0.0,
+            self._lu = spla.splu(a if self.colamd else a[self.perm][:, self.perm],
+                                 permc_spec=spec, diag_pivot_thresh=0.0,
                                  options={"SymmetricMode": True})
         except RuntimeError as exc:
             raise FactorError(f"SuperLU factorisation failed at σ = {sigma:.6g} ({exc})") from None
         self._check(values, None)
-        lu = self._lu
-        symmetric = np.array_equal(lu.perm_r, lu.perm_c)
-        if not symmetric:
-            return None
-        return int(np.count_nonzero(lu.U.diagonal() < 0))
+        if not np.array_equal(self._lu.perm_r, self._lu.perm_c):
+            return None  # an off-diagonal pivot: diag(U) says nothing about the inertia
+        return int(np.count_nonzero(self._lu.U.diagonal() < 0))
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         rhs = np.asarray(rhs, dtype=np.float64)
