@@ -90,6 +90,7 @@ def child(solver: str, mesh_name: str, k: int, out: str) -> None:
         result = eigsh_sliced(stiffness, mass, k, workers=int(solver[-1]))
         lam, phi, stats = result.eigenvalues, result.eigenvectors, result.stats
     seconds = time.perf_counter() - start
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # before the checks below
     cpu1 = os.times()
     cpu = sum(cpu1[i] - cpu0[i] for i in range(4))
     residual = float(relative_residuals(stiffness, mass, lam, phi).max())
@@ -97,7 +98,7 @@ def child(solver: str, mesh_name: str, k: int, out: str) -> None:
                                         "solves", "plan_s", "analyse_s", "critical_path_s",
                                         "parent_cpu_s", "worker_cpu_s") if key in stats}
     np.savez(out, lam=lam, phi=phi, seconds=seconds, residual=residual, cpu=cpu,
-             rss=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, rss_build=rss_build,
+             rss=rss, rss_build=rss_build,
              rss_workers=resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024,
              stats=json.dumps(keep))
 

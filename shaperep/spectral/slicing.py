@@ -214,8 +214,11 @@ def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
     start = time.perf_counter()
     _final_check(factor, lam, k, done)
     stats["check_s"] = time.perf_counter() - start
-    big = np.argmax(np.abs(phi), axis=1)
-    phi[phi[np.arange(k), big] < 0] *= -1.0
+    for start in range(0, k, 64):  # sign: largest-|entry| positive, without an (n, k) temporary
+        rows = phi[start:start + 64]
+        big = np.argmax(np.abs(rows), axis=1)
+        for i in np.flatnonzero(rows[np.arange(len(rows)), big] < 0):
+            rows[i] *= -1.0
     _band_stats(stats, done, counts)
     stats["wall_s"] = time.perf_counter() - wall
     # CPU of the parent (planning, merge, checks: it idles while the workers run) plus the
