@@ -236,6 +236,28 @@ def test_clean_errors(sphere3):
     assert issubclass(SlicingError, NumericalError)
 
 
+def test_no_shared_memory_left_behind(sphere4):
+    from shaperep.spectral import workers
+
+    seen = []
+    enter = workers.Pool.__enter__
+
+    def record(self):
+        out = enter(self)
+        seen.extend(p.pid for p in self._procs)
+        return out
+
+    workers.Pool.__enter__ = record
+    try:
+        eigsh_sliced(*sphere4, 40, workers=2, backend="pardiso" if fx.pardiso_available()
+                     else "auto")
+    finally:
+        workers.Pool.__enter__ = enter
+    assert len(seen) == 2
+    for pid in seen:
+        assert not list(Path("/dev/shm").glob(f"*{pid}*"))
+
+
 def _thread_counts(task):
     from threadpoolctl import threadpool_info
 
@@ -307,6 +329,7 @@ def test_signal_stops_workers(tmp_path, signum):
     for pid in pids:
         status = Path(f"/proc/{pid}/status")
         assert not status.exists() or "zombie" in status.read_text()
+        assert not list(Path("/dev/shm").glob(f"__KMP_REGISTERED_LIB_{pid}_*"))
 
 
 def test_exactly_repeated_eigenvalues():

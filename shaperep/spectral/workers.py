@@ -5,7 +5,8 @@ The parent builds everything a task needs (matrices, the symbolic ordering, a
 large is pickled, only small task tuples and results (eigenvalues, counts, timings) travel
 through pipes. Eigenvectors are written by the workers straight into an anonymous shared
 mapping (``mmap(-1, …)``): it has no name, so nothing can leak in /dev/shm, and its pages are
-only backed when written, so reserving spare rows is free.
+only backed when written, so reserving spare rows is free. (Intel OpenMP, loaded with MKL,
+leaves a 1 KiB /dev/shm registration file per worker; the pool deletes the workers' files.)
 
 Clean-up: workers ignore SIGINT (the parent handles Ctrl-C), die with their parent
 (``PR_SET_PDEATHSIG``), and are terminated when the ``with`` block ends with an exception.
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import glob
 import math
 import mmap
 import multiprocessing as mp
@@ -234,7 +236,20 @@ class Pool:
                 proc.join()
         for conn in self._conns:
             conn.close()
+        for proc in self._procs:
+            _remove_openmp_registration(proc.pid)
         self._procs, self._conns = [], []
+
+
+def _remove_openmp_registration(pid: int | None) -> None:
+    """Delete Intel OpenMP's /dev/shm/__KMP_REGISTERED_LIB_<pid>_* of a dead worker.
+
+    libiomp5 (loaded with MKL) registers every process that uses it in such a file and removes
+    it in its exit handler, which a worker ending with os._exit — or killed — never runs.
+    """
+    for path in glob.glob(f"/dev/shm/__KMP_REGISTERED_LIB_{pid}_*"):
+        with contextlib.suppress(OSError):
+            os.unlink(path)
 
 
 class BandSolver:
