@@ -1,0 +1,360 @@
+"""Fork-based worker processes for independent band tasks, results through shared memory.
+
+The parent builds everything a task needs (matrices, the symbolic ordering, a
+:class:`SharedRows` buffer) *before* the workers are forked, so the workers inherit it: nothing
+large is pickled, only small task tuples and results (eigenvalues, counts, timings) travel
+through pipes. Eigenvectors are written by the workers straight into an anonymous shared
+mapping (``mmap(-1, …)``): it has no name, so nothing can leak in /dev/shm, and its pages are
+only backed when written, so reserving spare rows is free. (Intel OpenMP, loaded with MKL,
+leaves a 1 KiB /dev/shm registration file per worker; the pool deletes the workers' files.)
+
+Clean-up: workers ignore SIGINT (the parent handles Ctrl-C), die with their parent
+(``PR_SET_PDEATHSIG``), and are terminated when the ``with`` block ends with an exception.
+While a pool is open in the main thread, a SIGTERM to the parent is turned into
+``SystemExit(143)`` (only if no other SIGTERM handler is installed), so the same clean-up
+runs. BLAS/LAPACK (OpenBLAS, MKL) threads are pinned to 1 (threadpoolctl) in the parent
+before the fork and so in every worker: two workers do not oversubscribe two cores.
+(Libraries must be loaded before the pool opens for the limit to reach them.)
+
+The tasks themselves are :class:`BandSolver`'s: ``("count", σ)`` → (σ', N(σ')) from the
+inertia of S − σ'M, and ``("band", lo, hi, m, row0)`` → the m eigenpairs in [lo, hi) by ARPACK
+shift-invert at the centre, vectors written to shared rows row0 … row0 + m − 1.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import glob
+import math
+import mmap
+import multiprocessing as mp
+import os
+import pickle
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from multiprocessing.connection import Connection, wait
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from threadpoolctl import threadpool_limits
+
+from shaperep.errors import NumericalError
+from shaperep.spectral import factor as fx
+
+PR_SET_PDEATHSIG = 1
+SEED = 20120101  # start vector of every band (shaperep.eigen.SEED)
+RESIDUAL_GOAL = 1e-9  # a band whose pairs are worse than this is re-run with tol / 100
+
+
+class SlicingError(NumericalError):
+    """Spectrum slicing could not produce verified eigenpairs."""
+
+
+
+
+class SharedRows:
+    """A (rows, n) float64 array in an anonymous shared mapping, visible to forked workers.
+
+    Row r holds one eigenvector (n values); ``array[:k].T`` is the (n, k) eigenvector matrix
+    without a copy.
+    """
+
+    def __init__(self, rows: int, n: int):
+        self.rows, self.n = int(rows), int(n)
+        self._map = mmap.mmap(-1, max(self.rows * self.n * 8, 8))
+        self.array = np.frombuffer(self._map, dtype=np.float64,
+                                   count=self.rows * self.n).reshape(self.rows, self.n)
+
+
+def _die_with_parent(parent: int) -> None:
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM))
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def _serve(conn: Connection, handler: Callable[[Any], Any], parent: int,
+           siblings: list[Connection]) -> None:
+    """Worker loop: receive a task, run ``handler``, send ("ok", result) or ("err", exc)."""
+    status = 0
+    try:
+        _die_with_parent(parent)
+        for other in siblings:  # the parent's ends of earlier workers' pipes
+            other.close()
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        while True:  # thread limits are inherited from the parent (see Pool.__enter__)
+            task = conn.recv()
+            if task is None:
+                break
+            start = time.process_time()
+            try:
+                reply = ("ok", handler(task), time.process_time() - start)
+            except Exception as exc:
+                reply = ("err", _portable(exc), time.process_time() - start)
+            conn.send(reply)
+    except (EOFError, OSError, KeyboardInterrupt):
+        status = 1
+    finally:
+        os._exit(status)
+
+
+def _portable(exc: Exception) -> Exception:
+    try:
+        pickle.loads(pickle.dumps(exc))
+    except Exception:
+        return NumericalError(f"worker failed: {type(exc).__name__}: {exc}")
+    return exc
+
+
+@contextlib.contextmanager
+def _sigterm_as_exit() -> Iterator[None]:
+    """Turn SIGTERM into SystemExit(143) in the main thread while the block runs."""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL):
+        yield
+        return
+
+    def _raise(signum, frame):
+        raise SystemExit(128 + signum)
+
+    signal.signal(signal.SIGTERM, _raise)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+class Pool:
+    """``workers`` forked processes running ``handler(task)``; ``workers <= 1`` (or a daemonic
+    calling process, which may not fork children) runs in-process.
+
+    Use as a context manager; :meth:`map` returns results in task order whichever worker ran
+    them (tasks go to whichever worker is idle), so results do not depend on scheduling.
+    """
+
+    def __init__(self, workers: int, handler: Callable[[Any], Any]):
+        self.handler = handler
+        self.workers = max(1, int(workers))
+        if mp.current_process().daemon:  # e.g. inside a multiprocessing.Pool worker
+            self.workers = 1  # daemonic processes may not have children: run in-process
+        self._procs: list[Any] = []
+        self._conns: list[Connection] = []
+        self._guard: contextlib.ExitStack | None = None
+        self.cpu_seconds = [0.0] * self.workers  # CPU time of the tasks each worker ran
+
+    def __enter__(self) -> Pool:
+        self._guard = contextlib.ExitStack()
+        self._guard.enter_context(_sigterm_as_exit())
+        # pin BLAS/OpenMP threads before forking: the children inherit the limits. Calling
+        # threadpoolctl inside a forked child after MKL has run crashes (Intel OpenMP).
+        self._guard.enter_context(threadpool_limits(limits=1))
+        if self.workers > 1:
+            ctx = mp.get_context("fork")
+            parent = os.getpid()
+            try:
+                for _ in range(self.workers):
+                    here, there = ctx.Pipe(duplex=True)
+                    proc = ctx.Process(target=_serve, args=(there, self.handler, parent,
+                                                                 list(self._conns)),
+                                       daemon=True)
+                    proc.start()
+                    there.close()
+                    self._procs.append(proc)
+                    self._conns.append(here)
+            except BaseException:
+                self._terminate()
+                raise
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            if exc_type is None:
+                self._shutdown()
+            else:
+                self._terminate()
+        finally:
+            if self._guard is not None:
+                self._guard.close()
+
+    def map(self, tasks: Sequence[Any]) -> list[Any]:
+        """Run every task; return the results in task order. A task's exception is raised."""
+        if not self._procs:
+            start = time.process_time()
+            try:
+                return [self.handler(task) for task in tasks]
+            finally:
+                self.cpu_seconds[0] += time.process_time() - start
+        results: list[Any] = [None] * len(tasks)
+        pending = list(range(len(tasks)))[::-1]
+        busy: dict[Connection, int] = {}
+        failure: Exception | None = None
+        while pending or busy:
+            for conn in self._conns:
+                if conn not in busy and pending and failure is None:
+                    index = pending.pop()
+                    conn.send(tasks[index])
+                    busy[conn] = index
+            if not busy:
+                break
+            for conn in wait(list(busy)):
+                index = busy.pop(conn)  # type: ignore[call-overload]
+                try:
+                    status, value, cpu = conn.recv()
+                    self.cpu_seconds[self._conns.index(conn)] += cpu
+                except (EOFError, OSError):
+                    raise NumericalError("a band worker process died") from None
+                if status == "ok":
+                    results[index] = value
+                elif failure is None:
+                    failure = value
+        if failure is not None:
+            raise failure
+        return results
+
+    def _shutdown(self) -> None:
+        for conn in self._conns:
+            with contextlib.suppress(OSError):
+                conn.send(None)
+        for proc in self._procs:
+            proc.join(timeout=5)
+        self._terminate()
+
+    def _terminate(self) -> None:
+        for proc in self._procs:
+            if proc.is_alive():
+                proc.terminate()
+        for proc in self._procs:
+            proc.join(timeout=2)
+            if proc.is_alive():
+                proc.kill()
+                proc.join()
+        for conn in self._conns:
+            conn.close()
+        for proc in self._procs:
+            _remove_openmp_registration(proc.pid)
+        self._procs, self._conns = [], []
+
+
+def _remove_openmp_registration(pid: int | None) -> None:
+    """Delete Intel OpenMP's /dev/shm/__KMP_REGISTERED_LIB_<pid>_* of a dead worker.
+
+    libiomp5 (loaded with MKL) registers every process that uses it in such a file and removes
+    it in its exit handler, which a worker ending with os._exit — or killed — never runs.
+    """
+    for path in glob.glob(f"/dev/shm/__KMP_REGISTERED_LIB_{pid}_*"):
+        with contextlib.suppress(OSError):
+            os.unlink(path)
+
+
+class BandSolver:
+    """The worker side: count and band tasks. Built in the parent before the fork, so every
+    worker inherits the matrices, its factorisation object and the shared rows."""
+
+    def __init__(self, pencil: fx.Pencil, factor: fx.Factor, rows: SharedRows, tol: float):
+        self.pencil, self.factor, self.rows, self.tol = pencil, factor, rows, tol
+        n = pencil.n
+        self.v0 = np.random.default_rng(SEED).standard_normal(n)
+        self.stiffness = sp.csr_matrix((pencil.s_data, pencil.indices, pencil.indptr), (n, n))
+        self.mass = sp.csr_matrix((pencil.m_data, pencil.indices, pencil.indptr), (n, n))
+        d = pencil.mass_diag
+        self.sq = None if d is None else np.sqrt(d)
+        self.s_norm = float(spla.norm(self.stiffness, 1))
+
+    def __call__(self, task: tuple) -> Any:
+        if task[0] == "count":
+            return count(self.factor, task[1])
+        return self.band(*task[1:])
+
+    def band(self, lo: float, hi: float, m: int, row0: int) -> dict:
+        """The m eigenpairs in [lo, hi): shift-invert at the centre, written to rows."""
+        n, out = self.pencil.n, {"lo": lo, "hi": hi, "m": m, "ok": False}
+        centre = 0.5 * (lo + hi)
+        start = time.perf_counter()
+        for attempt in range(4):
+            try:
+                self.factor.factor(centre)
+                break
+            except fx.FactorError:
+                centre += (hi - lo) * 1e-3 * (attempt + 1)
+        else:
+            out["error"] = "no stable factorisation at the band centre"
+            return out
+        out["factor_s"] = time.perf_counter() - start
+        nev = min(m + max(2, math.ceil(0.05 * m)), n - 2)
+        out.update(solve_s=0.0, arpack_s=0.0, solves=0, sigma=centre, tightened=0)
+        tol = self.tol
+        for _ in range(2):
+            try:
+                lam, vec = self._arpack(centre, nev, tol, out)
+            except spla.ArpackNoConvergence:
+                out["error"] = "ARPACK did not converge"
+                return out
+            inside = np.flatnonzero((lam >= lo) & (lam < hi))
+            inside = inside[np.argsort(lam[inside], kind="stable")]
+            lam, vec = lam[inside], vec[:, inside]
+            out["residual"] = float(self.residuals(lam, vec).max(initial=0.0))
+            if out["residual"] <= RESIDUAL_GOAL:
+                break
+            tol, out["tightened"] = tol * 1e-2, 1
+        out.update(lam=lam, found=len(lam), ok=True, vecs=None, row0=row0)
+        if row0 >= 0 and len(lam) <= m:  # rows row0 … row0 + m − 1 are this band's
+            self.rows.array[row0:row0 + len(lam)] = vec.T
+        else:
+            out["vecs"] = vec
+        return out
+
+    def _arpack(self, centre: float, nev: int, tol: float,
+                out: dict) -> tuple[np.ndarray, np.ndarray]:
+        """nev eigenpairs nearest ``centre``, shift-invert on the current factorisation."""
+        n = self.pencil.n
+        ncv = min(n - 1, max(2 * nev + 1, 20))
+        solve = self.factor.solve
+
+        def timed(x: np.ndarray) -> np.ndarray:
+            t = time.perf_counter()
+            y = solve(x)
+            out["solve_s"] += time.perf_counter() - t
+            out["solves"] += 1
+            return y
+
+        start, solve_before = time.perf_counter(), out["solve_s"]
+        try:
+            if self.sq is not None:
+                sq = self.sq
+                op = spla.LinearOperator((n, n), dtype=np.float64,
+                                         matvec=lambda v: sq * timed(sq * v.ravel()))
+                mu, vec = spla.eigsh(op, nev, which="LM", v0=self.v0, tol=tol, ncv=ncv)
+                return centre + 1.0 / mu, vec / sq[:, None]
+            inv = spla.LinearOperator((n, n), dtype=np.float64,
+                                      matvec=lambda v: timed(np.ravel(v)))
+            return spla.eigsh(spla.aslinearoperator(self.stiffness), nev, M=self.mass,
+                              sigma=centre, OPinv=inv, which="LM", v0=self.v0, tol=tol,
+                              ncv=ncv)
+        finally:
+            out["arpack_s"] += time.perf_counter() - start - (out["solve_s"] - solve_before)
+
+    def residuals(self, lam: np.ndarray, vec: np.ndarray) -> np.ndarray:
+        """(m,) ‖Sφ − λMφ‖ / ‖Sφ‖ (backward error ‖r‖ / (‖S‖₁‖φ‖) for λ ≈ 0)."""
+        s_phi = self.stiffness @ vec
+        r = np.linalg.norm(s_phi - (self.mass @ vec) * lam, axis=0)
+        s = np.linalg.norm(s_phi, axis=0)
+        null = np.abs(lam) <= 1e-9 * max(float(np.abs(lam).max(initial=0.0)), 1e-300)
+        return np.where(null, r / (self.s_norm * np.linalg.norm(vec, axis=0)),
+                        r / np.maximum(s, 1e-300))
+
+
+def count(factor: fx.Factor, sigma: float) -> tuple[float, int | None]:
+    """(σ', N(σ')) with σ' = σ or σ nudged up by ≤ 1e-5 relative if S − σM factors badly."""
+    for attempt in range(5):
+        shifted = sigma + attempt * 2e-6 * max(abs(sigma), 1e-300)
+        try:
+            return shifted, factor.factor(shifted)
+        except fx.FactorError:
+            continue
+    raise SlicingError(f"S − σM cannot be factored stably near σ = {sigma:.6g}")
