@@ -17,6 +17,8 @@ dependencies:
   - jsonschema>=4
   - pyyaml>=6
   - cholespy>=2.2
+  - qdldl-python>=0.1.7
+  - pymetis>=2023.1
   - robust-laplacian>=1.1
   - plotly>=5
   - snakemake-executor-plugin-slurm>=1.0

@@ -56,11 +56,10 @@ BIG = 100_000  # cases with more vertices: ours only unless --with-baseline-160k
 
 def problem(mesh_name: str):
     """The test problem: S (cotangent stiffness), M (lumped mass) of ``interpolated``, α = ½."""
-    import methods
-    from shaperep.mesh import load_mesh
+    from shaperep import registry
+    from shaperep.geometry.sources import load_mesh
 
-    method = methods.get("interpolated")
-    return method.build(load_mesh(mesh_name), **method.resolve({"alpha": 0.5}))
+    return registry.get("interpolated").build(load_mesh(mesh_name), alpha=0.5)
 
 
 def child(solver: str, mesh_name: str, k: int, out: str) -> None:
@@ -68,7 +67,8 @@ def child(solver: str, mesh_name: str, k: int, out: str) -> None:
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
-    from shaperep.eigen import default_shift, relative_residuals
+    from shaperep.spectral.arpack import default_shift
+    from shaperep.spectral.eigen import relative_residuals
 
     stiffness, mass = problem(mesh_name)
     stiffness, mass = sp.csr_matrix(stiffness), sp.csr_matrix(mass)

@@ -36,7 +36,7 @@ def test_mse_json_is_one_score_row():
                          "--json").stdout)
     assert list(out) == [*SCORE_COLUMNS, "alpha_samples"]
     assert out["n_vertices"] == 642 and out["k"] == 20 and out["mse"] > 0
-    assert out["solver"] == "sliced" and out["residual"] < 1e-8
+    assert out["solver"] == "ldlt" and out["residual"] < 1e-8
     assert out["scipy"] and out["libigl"] and out["platform"]
 
 

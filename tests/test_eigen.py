@@ -60,18 +60,29 @@ def test_default_solver_matches_the_baseline(problem, baseline):
 def test_fast_and_baseline_give_the_same_score(sphere, problem):
     k = 60
     values = [Projector(sphere, eigen.solve_eigenbasis(*problem, k, solver)).error(k, "area")
-              for solver in ("arpack", "sliced")]
+              for solver in ("arpack", "sliced", "ldlt")]
     assert values[0] > 0
     assert values[1] == pytest.approx(values[0], rel=1e-7)
+    assert values[2] == pytest.approx(values[0], rel=1e-7)
 
 
-def test_non_diagonal_mass_is_solved_by_the_baseline(sphere):
+@pytest.mark.parametrize("solver", ["sliced", "ldlt"])
+def test_non_diagonal_mass_matches_the_baseline(sphere, solver):
     stiffness, mass = registry.get("lbo").build(sphere, mass="full")
-    fast = eigen.solve_eigenbasis(stiffness, mass, 10, solver="sliced")
+    fast = eigen.solve_eigenbasis(stiffness, mass, 10, solver=solver)
     ref = eigen.solve_eigenbasis(stiffness, mass, 10, solver="arpack")
     np.testing.assert_allclose(fast.eigenvalues[1:], ref.eigenvalues[1:], rtol=1e-10)
     gram = fast.eigenvectors.T @ (mass @ fast.eigenvectors)
     assert np.abs(gram - np.eye(10)).max() < 1e-10
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_ldlt_workers_give_the_same_basis(problem, baseline, threads):
+    """The default engine with one or two worker processes: the baseline's eigenvalues and
+    subspace (the plan does not depend on the number of workers)."""
+    fast = eigen.solve_eigenbasis(*problem, 80, solver="ldlt", threads=threads)
+    np.testing.assert_allclose(fast.eigenvalues[1:], baseline.eigenvalues[1:], rtol=1e-9)
+    assert _same_subspace(fast, baseline, problem[1], 79) > 1 - 1e-6
 
 
 @pytest.mark.parametrize("scale", [1e-150, 1e-40, 1e40, 1e150])

@@ -16,9 +16,13 @@ def _name(requirement: str) -> str:
     return re.split(r"[<>=!~ \[]", requirement, maxsplit=1)[0].strip().lower()
 
 
+#: PyPI name → conda-forge name, where they differ
+CONDA_NAMES = {"qdldl": "qdldl-python"}
+
+
 def test_environment_matches_pyproject():
-    """Every runtime dependency has the same name on conda-forge and PyPI here."""
-    pip_names = {_name(r) for r in PROJECT["dependencies"]}
+    """Every runtime dependency is in environment.yml, under its conda-forge name."""
+    pip_names = {CONDA_NAMES.get(_name(r), _name(r)) for r in PROJECT["dependencies"]}
     env = yaml.safe_load((REPO / "environment.yml").read_text())
     conda = {_name(d) for d in env["dependencies"] if isinstance(d, str)} - {"python", "pip"}
     assert pip_names == conda

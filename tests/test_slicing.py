@@ -22,19 +22,19 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from conftest import REPO
 
-import methods
-from shaperep.eigen import default_shift, relative_residuals, start_vector
+from shaperep import registry
 from shaperep.errors import NumericalError
-from shaperep.mesh import load_mesh
+from shaperep.geometry.sources import load_mesh
 from shaperep.spectral import factor as fx
 from shaperep.spectral import slicing
+from shaperep.spectral.arpack import default_shift, start_vector
+from shaperep.spectral.eigen import relative_residuals
 from shaperep.spectral.slicing import SlicingError, eigsh_sliced
 from shaperep.spectral.workers import BandSolver, Pool
 
 
 def build(mesh_name: str, alpha: float = 0.5, **extra) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    method = methods.get("interpolated")
-    s, m = method.build(load_mesh(mesh_name), **method.resolve({"alpha": alpha, **extra}))
+    s, m = registry.get("interpolated").build(load_mesh(mesh_name), alpha=alpha, **extra)
     return sp.csr_matrix(s), sp.csr_matrix(m)
 
 
@@ -303,8 +303,8 @@ def test_signal_stops_workers(tmp_path, signum):
     script = tmp_path / "run.py"
     script.write_text(textwrap.dedent("""
         import sys
-        import methods
-        from shaperep.mesh import load_mesh
+        from shaperep import registry
+        from shaperep.geometry.sources import load_mesh
         from shaperep.spectral import workers
         from shaperep.spectral.slicing import eigsh_sliced
         enter = workers.Pool.__enter__
@@ -313,8 +313,8 @@ def test_signal_stops_workers(tmp_path, signum):
             print(*[p.pid for p in self._procs], flush=True)
             return out
         workers.Pool.__enter__ = announce
-        m = methods.get("interpolated")
-        s, mass = m.build(load_mesh("procedural:bumpy-sphere:5"), **m.resolve({"alpha": 0.5}))
+        s, mass = registry.get("interpolated").build(load_mesh("procedural:bumpy-sphere:5"),
+                                                     alpha=0.5)
         eigsh_sliced(s, mass, 600, workers=2)
     """))
     env = {**os.environ, "PYTHONPATH": str(REPO)}
@@ -334,11 +334,11 @@ def test_signal_stops_workers(tmp_path, signum):
 
 def test_exactly_repeated_eigenvalues():
     """Icosahedral symmetry: eigenvalues with multiplicity up to 5, some split by boundaries."""
-    from shaperep.mesh import Mesh
-    from shaperep.procedural import icosphere
+    from shaperep.geometry.mesh import Mesh
+    from shaperep.geometry.procedural import icosphere
 
     vertices, faces = icosphere(3)  # 642 vertices, no bumps
-    method = methods.get("lbo")
+    method = registry.get("lbo")
     stiffness, mass = method.build(Mesh(vertices, faces), **method.resolve({}))
     stiffness, mass = sp.csr_matrix(stiffness), sp.csr_matrix(mass)
     dense_lam, dense_phi = scipy.linalg.eigh(stiffness.toarray(), mass.toarray())

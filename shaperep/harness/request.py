@@ -21,7 +21,7 @@ from shaperep.geometry.mesh import NORMALISATIONS
 from shaperep.geometry.validation import COMPONENT_POLICIES
 from shaperep.harness.conventions import DEFAULT_CONVENTIONS, get_conventions
 from shaperep.spectral.alpha import DEFAULT_XTOL
-from shaperep.spectral.eigen import DEFAULT_THREADS, check_solver
+from shaperep.spectral.eigen import DEFAULT_SOLVER, DEFAULT_THREADS, check_solver
 from shaperep.spectral.projection import MEASURES, PROJECTIONS, check_choice
 
 #: How options are named in messages, per origin (a conflict names both options).
@@ -47,7 +47,7 @@ class RunRequest:
     projection: str = "metric"
     measure: str = "area"
     conventions: str = DEFAULT_CONVENTIONS
-    solver: str = "sliced"
+    solver: str = DEFAULT_SOLVER
     threads: int = DEFAULT_THREADS
     close_holes: bool = False
     normalise: str = "none"

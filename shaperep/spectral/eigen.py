@@ -8,10 +8,19 @@ eigenvectors M-orthonormal (checked to :data:`ORTHONORMALITY_TOL`), a determinis
 (largest-magnitude entry positive) and the maximum relative residual (checked to
 :data:`RESIDUAL_TOL`).
 
-Solvers (:data:`SOLVERS`): ``arpack`` (the baseline: ARPACK shift-invert, SuperLU), ``sliced``
-(the default: band-by-band shift-invert, :mod:`shaperep.spectral.sliced`) and ``dense``
-(LAPACK; used automatically for n ≤ :data:`DENSE_LIMIT` or k ≥ n − 1, whatever was asked).
-BLAS/LAPACK threads during a solve are ``threads`` (default :data:`DEFAULT_THREADS`).
+Solvers (:data:`SOLVERS`):
+
+- ``ldlt`` (the default): verified spectrum slicing (:mod:`shaperep.spectral.slicing`) — LDLᵀ
+  inertia counts plan the bands, which run in ``threads`` worker processes; the symbolic
+  ordering of the last solve is reused when the sparsity pattern repeats (every α of one
+  mesh);
+- ``sliced``: the previous engine, band-by-band shift-invert merged at gaps
+  (:mod:`shaperep.spectral.sliced`), kept as a named option;
+- ``arpack``: the baseline, ARPACK shift-invert with SuperLU (:mod:`shaperep.spectral.arpack`);
+- ``dense``: LAPACK, used automatically for n ≤ :data:`DENSE_LIMIT` or k ≥ n − 1.
+
+``threads`` is the job's CPU budget: the worker processes of ``ldlt``, the BLAS/LAPACK threads
+of the others (default :data:`DEFAULT_THREADS`).
 """
 
 from __future__ import annotations
@@ -37,10 +46,25 @@ RESIDUAL_TOL = 1e-6
 #: BLAS threads of a solve when none are given (benchmarks/bench_threads.py measures 1 vs 2).
 DEFAULT_THREADS = 1
 
-Solver = Callable[[sp.spmatrix, sp.spmatrix, int], tuple[np.ndarray, np.ndarray]]
-SOLVERS: dict[str, Solver] = {"sliced": solve_sliced, "arpack": solve_arpack,
-                              "dense": solve_dense}
-DEFAULT_SOLVER = "sliced"
+_LAST_ORDERING: list = [None]  # the ldlt engine's symbolic analysis, reused across α
+
+
+def solve_ldlt(stiffness, mass, k: int, threads: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """The spectrum-slicing engine with ``threads`` workers; the previous solve's ordering is
+    offered for reuse (the engine ignores it when the pattern differs)."""
+    from shaperep.spectral.slicing import eigsh_sliced
+
+    result = eigsh_sliced(stiffness, mass, k, workers=threads, ordering=_LAST_ORDERING[0])
+    _LAST_ORDERING[0] = result.ordering
+    return result.eigenvalues, np.array(result.eigenvectors)
+
+
+Solver = Callable[..., tuple[np.ndarray, np.ndarray]]
+SOLVERS: dict[str, Solver] = {"ldlt": solve_ldlt, "sliced": solve_sliced,
+                              "arpack": solve_arpack, "dense": solve_dense}
+#: solvers that take the job's threads as worker processes (the others get BLAS threads)
+PROCESS_PARALLEL = {"ldlt"}
+DEFAULT_SOLVER = "ldlt"
 
 
 def check_solver(name: str | None) -> str:
@@ -131,7 +155,8 @@ def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None,
     k : number of pairs, 1 ≤ k ≤ n.
     solver : a key of :data:`SOLVERS` (default :data:`DEFAULT_SOLVER`); small problems use
         ``dense`` whatever is asked (the basis's ``solver`` says which ran).
-    threads : BLAS/LAPACK threads for the solve (default :data:`DEFAULT_THREADS`).
+    threads : the solve's CPU budget (default :data:`DEFAULT_THREADS`): worker processes of
+        ``ldlt``, BLAS/LAPACK threads of the others.
     """
     stiffness, mass = sp.csr_matrix(stiffness, dtype=np.float64), sp.csr_matrix(mass,
                                                                                  dtype=np.float64)
@@ -143,9 +168,13 @@ def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None,
     s_scale = power_of_two_near(stiffness.diagonal())
     m_scale = power_of_two_near(mass.diagonal())
     scaled_s, scaled_m = stiffness / s_scale, mass / m_scale
-    with threadpool_limits(limits=threads or DEFAULT_THREADS):
+    threads = threads or DEFAULT_THREADS
+    with threadpool_limits(limits=1 if name in PROCESS_PARALLEL else threads):
         start = time.perf_counter()
-        lam, phi = SOLVERS[name](scaled_s, scaled_m, k)
+        if name in PROCESS_PARALLEL:
+            lam, phi = SOLVERS[name](scaled_s, scaled_m, k, threads)
+        else:
+            lam, phi = SOLVERS[name](scaled_s, scaled_m, k)
         seconds = time.perf_counter() - start
         checked = finalise(scaled_s, scaled_m, lam, phi, name, seconds)
     # (S/s) φ' = λ' (M/m) φ'  ⇔  S φ = λ M φ with λ = λ' s/m and φ = φ' / √m; both exact

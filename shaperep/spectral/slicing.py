@@ -367,7 +367,7 @@ def _overlap_merge(pencil: fx.Pencil, k: int, sigma0: float, tol: float, stats: 
     s = sp.csr_matrix((pencil.s_data, pencil.indices, pencil.indptr), (n, n))
     v0 = np.random.default_rng(SEED).standard_normal(n)
     if pencil.mass_diag is not None:
-        from shaperep.fast_eigen import sliced_eigsh
+        from shaperep.spectral.sliced import sliced_eigsh
 
         lam, phi = sliced_eigsh(s, pencil.mass_diag, k, sigma0, tol=tol)
         stats["strategy"] = "overlap-merge"

@@ -45,9 +45,9 @@ from threadpoolctl import threadpool_limits
 
 from shaperep.errors import NumericalError
 from shaperep.spectral import factor as fx
+from shaperep.spectral.arpack import SEED
 
 PR_SET_PDEATHSIG = 1
-SEED = 20120101  # start vector of every band (shaperep.eigen.SEED)
 RESIDUAL_GOAL = 1e-9  # a band whose pairs are worse than this is re-run with tol / 100
 
 
