@@ -147,11 +147,11 @@ def test_flat_majority_warns_and_uses_the_mean(tmp_path, capfd):
 # --------------------------------------------------------------------------- numerical faults
 
 
-def _sparse_job(capfd, monkeypatch, fault) -> str:
-    """An lbo job large enough (642 vertices) for the sparse ARPACK solver, with ``fault``."""
+def _sparse_job(capfd, monkeypatch, fault, solver: str = "arpack") -> str:
+    """An lbo job large enough (642 vertices) for a sparse solver, with ``fault`` in eigsh."""
     monkeypatch.setattr(arpack.spla, "eigsh", fault)
     spec = "procedural:bumpy-sphere:3"
-    rc, _, err = run_cli(capfd, ["mse", spec, "--method", "lbo", "--k", "5"])
+    rc, _, err = run_cli(capfd, ["mse", spec, "--method", "lbo", "--k", "5", "--solver", solver])
     return assert_one_line_error(rc, err, spec, "")
 
 
@@ -161,6 +161,16 @@ def test_arpack_non_convergence_is_reported_with_the_job(capfd, monkeypatch):
 
     message = _sparse_job(capfd, monkeypatch, fault)
     assert "ARPACK did not converge" in message and "2" in message
+    assert "[job: mse --method lbo --k 5]" in message
+
+
+def test_engine_band_failure_is_reported_with_the_job(capfd, monkeypatch):
+    """The default engine ('ldlt') retries a failing band, then names it in one line."""
+    def fault(*args, **kwargs):
+        raise spla.ArpackNoConvergence("no convergence", np.zeros(2), np.zeros((642, 2)))
+
+    message = _sparse_job(capfd, monkeypatch, fault, solver="ldlt")
+    assert "still fail verification" in message and "near λ =" in message
     assert "[job: mse --method lbo --k 5]" in message
 
 

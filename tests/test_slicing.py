@@ -29,6 +29,7 @@ from shaperep.spectral import factor as fx
 from shaperep.spectral import slicing
 from shaperep.spectral.arpack import default_shift, start_vector
 from shaperep.spectral.eigen import relative_residuals
+from shaperep.spectral.pardiso import load_pardiso
 from shaperep.spectral.slicing import SlicingError, eigsh_sliced
 from shaperep.spectral.workers import BandSolver, Pool
 
@@ -269,7 +270,7 @@ def _thread_counts(task):
 
 def test_workers_run_single_threaded():
     if fx.pardiso_available():
-        fx.load_pardiso()
+        load_pardiso()
     with Pool(2, _thread_counts) as pool:
         counts = pool.map([0, 1, 2])
     assert all(set(c.values()) == {1} for c in counts), counts

@@ -185,9 +185,9 @@ def test_plan_error_is_one_line_before_any_job(tmp_path):
     result = run(["--cores", "1", "--configfile", "bad.yaml"], workdir)
     output = (result.stdout + result.stderr).strip()
     assert result.returncode != 0
+    known = ", ".join(sorted(bad["methods"]))
     assert output.splitlines() == ["shaperep: error: config: figures.fig1.panels: 'lbo-fast' "
-                                   "is not in methods (equi-affine, graph-laplacian, "
-                                   "interpolated, interpolated-quadric, lbo, scale-invariant)"]
+                                   f"is not in methods ({known})"]
     assert not (workdir / "results").exists()
 
 
@@ -307,6 +307,7 @@ def test_bad_mesh_fails_its_job_with_one_line_and_no_traceback(tmp_path):
     config["figures"] = {}
     config["sensitivity"] = None
     config["methods"] = {"lbo": {}}
+    config.pop("collections")
     (workdir / "bad_mesh.yaml").write_text(yaml.safe_dump(config))
     result = run(["results/meshes/broken.npz", "--cores", "1", "--configfile",
                   "bad_mesh.yaml"], workdir)

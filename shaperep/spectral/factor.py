@@ -20,13 +20,8 @@ Backends (measurements in docs/engine_notes.md):
 
 from __future__ import annotations
 
-import ctypes
-import glob
 import hashlib
 import importlib
-import os
-import sys
-import weakref
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -35,6 +30,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from shaperep.errors import NumericalError
+from shaperep.spectral.pardiso import PardisoHandle, mkl_library
 
 PROBE_TOL = 1e-10  # accepted normwise backward error of a probe solve
 PIVOT_TOL = 1e-13  # smallest accepted |pivot| relative to max |diag(S − σM)|
@@ -81,8 +77,14 @@ class Pencil:
         s_data = _gather(pattern, s)
         m_data = _gather(pattern, m)
         key = hashlib.sha1(pattern.indptr.tobytes() + pattern.indices.tobytes()).hexdigest()
-        return cls(pattern.indptr.astype(np.int64), pattern.indices.astype(np.int64),
-                   s_data, m_data, diag, key)
+        return cls(
+            pattern.indptr.astype(np.int64),
+            pattern.indices.astype(np.int64),
+            s_data,
+            m_data,
+            diag,
+            key,
+        )
 
     @property
     def n(self) -> int:
@@ -102,8 +104,10 @@ class Pencil:
 def _gather(pattern: sp.csr_matrix, matrix: sp.csr_matrix) -> np.ndarray:
     """Values of ``matrix`` at the positions of ``pattern`` (0 where it has none), (nnz,)."""
     coo = matrix.tocoo()
-    lookup = sp.csr_matrix((np.arange(1, pattern.nnz + 1, dtype=np.float64), pattern.indices,
-                            pattern.indptr), pattern.shape)
+    lookup = sp.csr_matrix(
+        (np.arange(1, pattern.nnz + 1, dtype=np.float64), pattern.indices, pattern.indptr),
+        pattern.shape,
+    )
     pos = np.asarray(lookup[coo.row, coo.col]).ravel().astype(np.int64) - 1
     out = np.zeros(pattern.nnz)
     np.add.at(out, pos, coo.data)
@@ -153,17 +157,7 @@ def metis_available() -> bool:
 
 
 def pardiso_available() -> bool:
-    return _mkl_library() is not None
-
-
-def _mkl_library() -> str | None:
-    candidates = [os.environ.get("SHAPEREP_MKL_RT"), os.environ.get("PYPARDISO_MKL_RT")]
-    for root in (sys.prefix, sys.base_prefix):
-        candidates += sorted(glob.glob(os.path.join(root, "lib", "libmkl_rt.so*")), key=len)
-    for path in candidates:
-        if path and os.path.isfile(path):
-            return path
-    return None
+    return mkl_library() is not None
 
 
 def metis_permutation(pencil: Pencil) -> tuple[np.ndarray, str]:
@@ -174,8 +168,9 @@ def metis_permutation(pencil: Pencil) -> tuple[np.ndarray, str]:
         return np.arange(pencil.n), "colamd"
     rows = np.repeat(np.arange(pencil.n), np.diff(pencil.indptr))
     off = rows != pencil.indices
-    adj = sp.csr_matrix((np.ones(int(off.sum())), (rows[off], pencil.indices[off])),
-                        (pencil.n, pencil.n))
+    adj = sp.csr_matrix(
+        (np.ones(int(off.sum())), (rows[off], pencil.indices[off])), (pencil.n, pencil.n)
+    )
     graph = pymetis.CSRAdjacency(adj.indptr.astype(np.int32), adj.indices.astype(np.int32))
     perm, _ = pymetis.nested_dissection(adjacency=graph)
     return np.asarray(perm, dtype=np.int64), "metis"
@@ -186,7 +181,7 @@ def make_ordering(pencil: Pencil, backend: str) -> Ordering:
     if backend == "qdldl":
         return Ordering("qdldl", pencil.key, pencil.n, "amd", None, _qdldl_solver(pencil))
     if backend == "pardiso":
-        handle = _Pardiso(pencil)
+        handle = _pardiso_handle(pencil, None)
         return Ordering("pardiso", pencil.key, pencil.n, "metis", handle.perm.copy(), handle)
     if backend == "superlu":
         perm, method = metis_permutation(pencil)
@@ -250,8 +245,10 @@ class Factor:
         norm_a = self._norms[0] + abs(self.sigma) * self._norms[1]
         err = np.linalg.norm(r) / (norm_a * np.linalg.norm(x) + np.linalg.norm(probe))
         if not np.isfinite(err) or err > PROBE_TOL:
-            raise FactorError(f"unstable factorisation of S − σM at σ = {self.sigma:.6g} "
-                              f"(backward error {err:.1e})")
+            raise FactorError(
+                f"unstable factorisation of S − σM at σ = {self.sigma:.6g} "
+                f"(backward error {err:.1e})"
+            )
 
 
 class _QdldlState:
@@ -288,71 +285,17 @@ class QdldlFactor(Factor):
         return self.ordering.live.solver.solve(rhs)
 
 
-def load_pardiso() -> Any:
-    """Load MKL's runtime library once (ctypes handle). Call it *before* threadpoolctl limits
-    are entered, so that they reach MKL."""
-    if _Pardiso._lib is None:
-        path = _mkl_library()
-        if path is None:
-            raise NumericalError("MKL PARDISO is not available (install the 'mkl' wheel)")
-        lib = ctypes.CDLL(path)
-        lib.pardiso.restype = None
-        lib.pardiso.argtypes = [ctypes.c_void_p] * 16
-        _Pardiso._lib = lib
-    return _Pardiso._lib
+def _pardiso_handle(pencil: Pencil, perm: np.ndarray | None) -> PardisoHandle:
+    handle = PardisoHandle(pencil.indptr, pencil.indices, pencil.values(_safe_shift(pencil)), perm)
+    if handle.error != 0:
+        raise FactorError(f"PARDISO phase 11 failed with error {handle.error}")
+    return handle
 
 
-class _Pardiso:
-    """Minimal ctypes binding of MKL PARDISO (mtype −2, zero-based CSR upper triangle)."""
-
-    _lib: Any = None
-
-    def __init__(self, pencil: Pencil, perm: np.ndarray | None = None):
-        load_pardiso()
-        n = pencil.n
-        rows = np.repeat(np.arange(n), np.diff(pencil.indptr))
-        self.gather = np.flatnonzero(pencil.indices >= rows)
-        counts = np.bincount(rows[self.gather], minlength=n)
-        self.ia = np.concatenate([[0], np.cumsum(counts)]).astype(np.int32)
-        self.ja = pencil.indices[self.gather].astype(np.int32)
-        self.a = np.zeros(len(self.gather))
-        self.n = n
-        self.pt = np.zeros(64, dtype=np.int64)
-        self.iparm = np.zeros(64, dtype=np.int32)
-        ip = self.iparm
-        ip[0], ip[1], ip[9], ip[10], ip[12], ip[17], ip[20], ip[34] = 1, 2, 8, 0, 0, -1, 1, 1
-        if perm is None:
-            ip[4], self.perm = 2, np.zeros(n, dtype=np.int32)
-        else:
-            ip[4], self.perm = 1, np.ascontiguousarray(perm, dtype=np.int32)
-        self.a[:] = pencil.values(_safe_shift(pencil))[self.gather]
-        self.call(11)
-        ip[4] = 0
-        weakref.finalize(self, _pardiso, self.pt, self.iparm, -1, n, np.zeros(1), self.ia,
-                         self.ja, None)
-
-    def call(self, phase: int, rhs: np.ndarray | None = None, out: np.ndarray | None = None):
-        err = _pardiso(self.pt, self.iparm, phase, self.n, self.a, self.ia, self.ja, self.perm,
-                       rhs, out)
-        if err != 0:
-            raise FactorError(f"PARDISO phase {phase} failed with error {err}")
-
-
-def _pardiso(pt, iparm, phase, n, a, ia, ja, perm, rhs=None, out=None) -> int:
-    """One ``pardiso(…)`` call (maxfct = mnum = 1, mtype = −2, nrhs = 1); the error code."""
-    if _Pardiso._lib is None or (phase < 0 and not pt.any()):
-        return 0
-    i32, err = ctypes.c_int32, ctypes.c_int32(0)
-
-    def ptr(x):
-        return None if x is None else x.ctypes.data
-
-    _Pardiso._lib.pardiso(
-        pt.ctypes.data, ctypes.byref(i32(1)), ctypes.byref(i32(1)), ctypes.byref(i32(-2)),
-        ctypes.byref(i32(phase)), ctypes.byref(i32(n)), ptr(a), ptr(ia), ptr(ja), ptr(perm),
-        ctypes.byref(i32(1)), iparm.ctypes.data, ctypes.byref(i32(0)), ptr(rhs), ptr(out),
-        ctypes.byref(err))
-    return int(err.value)
+def _run(handle: PardisoHandle, phase: int, *arrays: np.ndarray) -> None:
+    error = handle.call(phase, *arrays)
+    if error != 0:
+        raise FactorError(f"PARDISO phase {phase} failed with error {error}")
 
 
 class PardisoFactor(Factor):
@@ -360,10 +303,10 @@ class PardisoFactor(Factor):
 
     def factor(self, sigma: float) -> int | None:
         self.sigma = float(sigma)
-        handle: _Pardiso = self.ordering.live
+        handle: PardisoHandle = self.ordering.live
         values = self.pencil.values(sigma)
         handle.a[:] = values[handle.gather]
-        handle.call(22)
+        _run(handle, 22)
         positive, negative, perturbed = (int(handle.iparm[i]) for i in (21, 22, 13))
         if perturbed or positive + negative != self.pencil.n:
             raise FactorError(f"PARDISO perturbed {perturbed} pivots at σ = {sigma:.6g}")
@@ -371,10 +314,10 @@ class PardisoFactor(Factor):
         return negative
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
-        handle: _Pardiso = self.ordering.live
+        handle: PardisoHandle = self.ordering.live
         rhs = np.ascontiguousarray(rhs, dtype=np.float64)
         out = np.empty_like(rhs)
-        handle.call(33, rhs, out)
+        _run(handle, 33, rhs, out)
         return out
 
 
@@ -392,9 +335,12 @@ class SuperLUFactor(Factor):
         a = sp.csc_matrix((values, self.pencil.indices, self.pencil.indptr), (n, n))  # A = Aᵀ
         spec = "COLAMD" if self.colamd else "NATURAL"
         try:
-            self._lu = spla.splu(a if self.colamd else a[self.perm][:, self.perm],
-                                 permc_spec=spec, diag_pivot_thresh=0.0,
-                                 options={"SymmetricMode": True})
+            self._lu = spla.splu(
+                a if self.colamd else a[self.perm][:, self.perm],
+                permc_spec=spec,
+                diag_pivot_thresh=0.0,
+                options={"SymmetricMode": True},
+            )
         except RuntimeError as exc:
             raise FactorError(f"SuperLU factorisation failed at σ = {sigma:.6g} ({exc})") from None
         self._check(values, None)
@@ -418,6 +364,6 @@ def make_factor(pencil: Pencil, ordering: Ordering) -> Factor:
     if ordering.live is None and ordering.backend == "qdldl":
         ordering.live = _qdldl_solver(pencil)  # after unpickling: AMD again (cheap)
     elif ordering.live is None and ordering.backend == "pardiso":
-        ordering.live = _Pardiso(pencil, perm=ordering.perm)  # phase 11 with the stored METIS
+        ordering.live = _pardiso_handle(pencil, ordering.perm)  # phase 11 with the stored METIS
     cls = {"qdldl": QdldlFactor, "pardiso": PardisoFactor, "superlu": SuperLUFactor}
     return cls[ordering.backend](pencil, ordering)

@@ -41,6 +41,7 @@ from threadpoolctl import threadpool_limits
 
 from shaperep.errors import NumericalError
 from shaperep.spectral import factor as fx
+from shaperep.spectral.pardiso import load_pardiso
 from shaperep.spectral.workers import SEED, BandSolver, Pool, SharedRows, SlicingError, count
 
 BAND = 30  # target eigenpairs per band
@@ -151,7 +152,7 @@ def eigsh_sliced(stiffness: sp.spmatrix, mass: sp.spmatrix | np.ndarray, k: int,
     """
     if (ordering is not None and ordering.backend == "pardiso") or (
             choose_backend(np.shape(stiffness)[0], backend) == "pardiso"):
-        fx.load_pardiso()  # before the thread limit, so that it applies to MKL too
+        load_pardiso()  # before the thread limit, so that it applies to MKL too
     with threadpool_limits(limits=1):
         return _eigsh_sliced(stiffness, mass, k, workers=workers, backend=backend, tol=tol,
                              ordering=ordering, band=band, shifts=shifts)

@@ -267,7 +267,8 @@ properties:
         additionalProperties: {type: string}
     additionalProperties: false
 required: [conventions, methods]
-anyOf:
-  - {required: [meshes, mse_vs_k]}
-  - {required: [collections]}
+# A config names meshes (with their mse_vs_k plan), or collections, or both; without
+# collections, meshes and mse_vs_k are required (if/then gives the one-line message).
+if: {not: {required: [collections]}}
+then: {required: [meshes, mse_vs_k]}
 additionalProperties: false
