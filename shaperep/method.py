@@ -188,7 +188,8 @@ class FitContext:
 class Fitted:
     """A fitted basis: the Eigenbasis-like value (eigenvalues (k,), eigenvectors (n, k)
     orthonormal in its mass), the number of tuned parameters (the fairness count of every
-    table row) and what was fitted (JSON-serialisable, kept in the basis's provenance)."""
+    table row) and what was fitted (JSON-serialisable, kept in the basis's provenance; an
+    ``"alpha"`` entry is the fitted α the score rows report)."""
 
     basis: Any
     n_params: int

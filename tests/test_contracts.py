@@ -22,6 +22,9 @@ from shaperep.spectral.eigen import solve_eigenbasis
 from shaperep.spectral.projection import Projector
 
 NAMES = registry.names()
+#: methods with an operator (the operator contracts); fitted methods (``fit``) get their own
+OPERATORS = [name for name in NAMES if registry.get(name).operator is not None]
+FITTED = [name for name in NAMES if registry.get(name).fitted]
 PROPERTIES = [(name, p) for name in NAMES for p in registry.get(name).properties]
 
 
@@ -51,7 +54,7 @@ def test_declarations_are_complete(name):
     assert method.as_dict()["name"] == name
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", OPERATORS)
 def test_stiffness_is_symmetric_psd_and_mass_spd(name, sphere2):
     """Dense spectra of the 162-vertex sphere: S ⪰ 0 and M ≻ 0 (not just symmetry)."""
     stiffness, mass = registry.get(name).build(sphere2, **_example(name))
@@ -66,7 +69,7 @@ def test_stiffness_is_symmetric_psd_and_mass_spd(name, sphere2):
     assert np.linalg.eigvalsh(mass.toarray()).min() > 0
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", OPERATORS)
 def test_sparse_basis_is_mass_orthonormal_ascending_and_accurate(name, sphere3):
     """642 vertices: the sparse (default) solver path."""
     stiffness, mass = registry.get(name).build(sphere3, **_example(name))
@@ -79,7 +82,7 @@ def test_sparse_basis_is_mass_orthonormal_ascending_and_accurate(name, sphere3):
     assert basis.residual < 1e-8
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", OPERATORS)
 def test_full_basis_reconstructs_exactly(name, sphere2):
     """k = n: every projection reproduces the coordinates (error at round-off)."""
     n = sphere2.n_vertices
@@ -89,7 +92,7 @@ def test_full_basis_reconstructs_exactly(name, sphere2):
         assert error < 1e-20 * sphere2.total_area() ** 2
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", OPERATORS)
 def test_rigid_motion_leaves_the_score_unchanged(name, sphere3):
     rng = np.random.default_rng(3)
     q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
@@ -103,7 +106,7 @@ def test_rigid_motion_leaves_the_score_unchanged(name, sphere3):
 
 
 @pytest.mark.parametrize("beta", [1e-12, 1e-6, 1e6, 1e12])
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", OPERATORS)
 def test_area_scores_follow_the_beta4_law(name, beta, sphere3):
     """Every operator is scale-equivariant, so the span of the basis does not depend on the
     units: ∫|S−Ŝ|² da scales exactly as β⁴ (sparse path, 642 vertices) from 1e-12 to 1e12."""
@@ -113,6 +116,51 @@ def test_area_scores_follow_the_beta4_law(name, beta, sphere3):
     ea = Projector(sphere3, a, "metric").error(30, "area")
     eb = Projector(scaled, b, "metric").error(30, "area")
     assert eb / ea == pytest.approx(beta**4, rel=1e-7)
+
+
+# --------------------------------------------------------------------------- fitted methods
+
+
+def _fitted(name: str, mesh: Mesh, k: int = 30):
+    import shaperep
+
+    return shaperep.build_basis(mesh, name, k, params=registry.get(name).example)
+
+
+@pytest.mark.parametrize("name", FITTED)
+def test_fitted_basis_is_orthonormal_counted_and_never_worse_than_its_start(name, sphere3):
+    """A fit returns k functions orthonormal in its mass, reports n_params ≥ 1 and its
+    exact solves, and (when there is an operator before fitting) scores no worse than it."""
+    basis = _fitted(name, sphere3)
+    assert basis.eigenvectors.shape == (sphere3.n_vertices, 30)
+    gram = basis.eigenvectors.T @ (basis.mass @ basis.eigenvectors)
+    assert np.abs(gram - np.eye(30)).max() < 1e-10
+    assert basis.info["n_params"] >= 1 and basis.info["fit_solves"] >= 1
+    fitted = Projector(sphere3, basis, "area-optimal").error(30, "area")
+    if registry.get(name).operator is not None:
+        start = _basis(name, sphere3, 30, **_example(name))
+        assert fitted <= Projector(sphere3, start, "area-optimal").error(30, "area") * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("name", FITTED)
+def test_fitted_score_is_rigid_and_scale_equivariant(name):
+    """The fit sees the shape, not its pose or units. Its cost is intrinsic and the objective
+    rotation-, translation- and (×β⁴) scale-equivariant, but the optimiser's path is not
+    stable to round-off: the score at k has steep steps where λ_k and λ_{k+1} cross, so a
+    rigid motion or a change of units (round-off of 1e-16 in the operator) can end the
+    trust-region path at a different point. Measured on the noisy 642-vertex sphere with
+    the examples' 3 solves: spreads up to 17 % (tuned-conformal), so the law is checked to
+    30 %, which a fit that used the raw coordinates (pose or units) would break by orders."""
+    import shaperep
+
+    mesh = shaperep.load_mesh("procedural:bumpy-sphere:3:0.05")
+    rng = np.random.default_rng(5)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    base = Projector(mesh, _fitted(name, mesh), "area-optimal").error(30, "area")
+    for beta, rotation in ((1.0, q), (1e3, np.eye(3)), (1e-3, q)):
+        moved = mesh.with_vertices(beta * mesh.vertices @ rotation.T + 2.0 * beta)
+        error = Projector(moved, _fitted(name, moved), "area-optimal").error(30, "area")
+        assert error / beta**4 == pytest.approx(base, rel=0.3)
 
 
 # --------------------------------------------------------------------------- declared properties

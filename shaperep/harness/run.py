@@ -107,7 +107,8 @@ def _fit(request: RunRequest, mesh: Mesh, method, start: float, progress) -> Run
                          request.measure, solve_at, progress or (lambda text: None))
     fitted = method.fit(context)
     seconds = time.perf_counter() - start
-    basis = fitted.basis.with_info(**_provenance(request, mesh, None),
+    fitted_alpha = fitted.info.get("alpha") if method.has_alpha else None
+    basis = fitted.basis.with_info(**_provenance(request, mesh, fitted_alpha),
                                    n_params=int(fitted.n_params), fit=dict(fitted.info),
                                    fit_solves=len(calls), alpha_search_seconds=seconds)
     if basis.k != request.k or basis.n != mesh.n_vertices:

@@ -1,0 +1,43 @@
+"""Fragment basis: one interpolated-metric basis per part of the surface, blended by a smooth
+partition of unity (the paper's unshown second idea; issue 12).
+
+The surface is cut into P parts (spectral clustering on low LBO eigenfunctions, or geodesic
+Voronoi cells), each part's support gets its own basis of the interpolated metric |K|^α_p g
+(α_p searched per part: α_p = 0 is the regular LBO, 1 the scale-invariant metric), the
+functions χ_p φ_j^(p) are blended by the partition of unity χ (no seams), and the budget k is
+shared by a greedy marginal-error rule refined by exchanges
+(:mod:`shaperep.spectral.fragments`). The union is not orthogonal: the basis is
+re-orthonormalised in the original Voronoi areas, so the projection is the **area-optimal least
+squares** (the output's ``info`` says so). n_params = 2P − 1 (α per part and the split of k);
+``info["parts"]`` lists per part its vertices, k, α and error share.
+"""
+
+from shaperep import EPS, Method, Parameter, defaults
+from shaperep.spectral.fitted import fit_fragments
+from shaperep.spectral.partition import PARTITION_METHODS
+
+PARTS = Parameter("parts", 12, "number of parts P (at most n/50 and k/8)", low=1, high=64)
+WIDTH = Parameter("width", 0.4, "blend half-width, fraction of √(area / P)",
+                  low=0.0, high=1.0)
+PARTITION = Parameter("partition", "spectral", "how the surface is cut",
+                      choices=PARTITION_METHODS)
+
+
+def fit(context):
+    p = context.params
+    return fit_fragments(context, int(p["parts"]), p["width"], p["partition"], p["eps"])
+
+
+METHOD = Method(
+    name="fragments",
+    description="fragment basis: a per-part interpolated basis (own α) blended by a partition "
+                "of unity",
+    operator=None,
+    fit=fit,
+    parameters=(PARTS, WIDTH, PARTITION, EPS),
+    label="fragments",
+    colour="purple",
+    conventions={"principled": defaults(projection="area-optimal"),
+                 "paper": defaults(projection="area-optimal")},
+    example={"parts": 2},
+)

@@ -1,0 +1,50 @@
+"""Hamiltonian H = W + A·diag(v), v ≥ 0 tuned (Choukroun, Shtern, Bronstein & Kimmel, IEEE TVCG
+2018; issue 12).
+
+The potential v = (4πk / area) Σ_{j≤m} γ_j χ_j lives in the span of m smooth bumps χ_j ≥ 0 (a
+partition of unity of m geodesic parts, :mod:`shaperep.spectral.partition`), γ_j ∈ [0,
+``gamma_max``], so v ≥ 0 by construction; 4πk/area is Weyl's estimate of λ_k, so γ is in units of
+the truncation eigenvalue. m parameters, tuned like ``tuned-conformal``
+(:mod:`shaperep.spectral.tuning`). v = 0 is ``lbo``; the mass stays the Voronoi areas.
+"""
+
+import numpy as np
+
+from shaperep import Method, Parameter, defaults, equals, intrinsic
+from shaperep.geometry.operators import cotan_stiffness, mass_matrix
+from shaperep.spectral.fitted import fit_family
+from shaperep.spectral.tuning import hamiltonian
+
+M = Parameter("m", 20, "number of smooth bumps χ_j spanning v (at most n/20)", low=1,
+              high=200)
+GAMMA_MAX = Parameter("gamma_max", 2.0, "bound on γ_j (units of Weyl's λ_k)", low=0.0,
+                      high=100.0)
+MAX_SOLVES = Parameter("max_solves", 6, "cap on full eigen solves (2k pairs) of one fit",
+                       low=1, high=100)
+
+
+def operator(mesh, m, gamma_max, max_solves):
+    """Before fitting (v = 0): the regular LBO."""
+    return cotan_stiffness(mesh), mass_matrix(mesh, "voronoi")
+
+
+def fit(context):
+    p = context.params
+    m = max(1, min(int(p["m"]), len(context.mesh.vertices) // 20))
+    family = hamiltonian(context.mesh, context.k, m, gamma_max=p["gamma_max"],
+                         solve=context.solve)
+    return fit_family(context, family, np.zeros(family.n_params), int(p["max_solves"]))
+
+
+METHOD = Method(
+    name="hamiltonian",
+    description="Hamiltonian W + A diag(v), v ≥ 0 in a span of m bumps, tuned to the score at k",
+    operator=operator,
+    fit=fit,
+    parameters=(M, GAMMA_MAX, MAX_SOLVES),
+    label="Hamiltonian (tuned)",
+    colour="darkorange",
+    conventions={"principled": defaults(projection="area-optimal")},
+    properties=(equals("lbo"), intrinsic()),
+    example={"m": 4, "max_solves": 3},
+)

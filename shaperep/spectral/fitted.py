@@ -1,0 +1,82 @@
+"""The plug-in :attr:`~shaperep.method.Method.fit` hooks of the fitted methods: glue between a
+:class:`~shaperep.method.FitContext` (mesh, k, the request's score and solver) and the cores
+(:mod:`.tuning`, :mod:`.fragments`), returning a :class:`~shaperep.method.Fitted` basis with
+its parameter count."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from shaperep.errors import ShapeRepError
+from shaperep.method import FitContext, Fitted
+from shaperep.spectral.basis import Eigenbasis
+from shaperep.spectral.fragments import fragment_basis
+from shaperep.spectral.tuning import Family, exact_score, tune
+
+
+def objective_for(projection: str, measure: str) -> str:
+    """The objective :func:`tune` minimises for a request's score: ``frobenius`` (metric
+    projection, ‖X − X̂‖²) for the paper's measures, ``area`` (area-optimal projection,
+    Σ a|x − x̂|²) for the area measures. Tuned methods declare the area-optimal projection
+    under ``principled``, so the score they are tuned for is the score they report."""
+    return "frobenius" if measure in ("frobenius", "sum-squared") else "area"
+
+
+def fit_family(context: FitContext, family: Family, theta0: np.ndarray,
+               max_solves: int) -> Fitted:
+    """The :attr:`shaperep.method.Method.fit` of a tuned method: :func:`tune` the family for
+    the request's score at k with the request's solver, and return the basis (its first k
+    pairs) with n_params = the family's parameter count and the fitted θ in ``info``."""
+    k, n = context.k, family.areas.shape[0]
+    if k + 2 > n:
+        raise ShapeRepError(f"a tuned basis needs k + 2 ≤ n vertices (k = {k}, n = {n})")
+    objective = objective_for(context.projection, context.measure)
+
+    solves = [0]
+
+    def report(step: dict) -> None:
+        solves[0] += 1
+        context.progress(f"fit: exact solve {solves[0]}/{max_solves}, score at k = "
+                         f"{step['at_k']:.6g} ({'accepted' if step['accepted'] else 'rejected'})")
+
+    result = tune(family, np.asarray(context.mesh.vertices), k, objective=objective,
+                  theta0=theta0, max_solves=max_solves, solve=context.solve,
+                  anchor_k=min(2 * k, n - 2), progress=report)
+    info = {"objective": objective, "theta": [float(t) for t in result.theta],
+            **({"alpha": float(result.theta[0])} if family.names[0] == "alpha" else {}),
+            "names": list(family.names), "exact_solves": result.n_solves,
+            "reduced_evaluations": result.evaluations,
+            "start_score": float(result.history[0]["at_k"]),
+            "fitted_score": float(exact_score(family, result.theta,
+                                              result.basis.eigenvectors[:, :k],
+                                              np.asarray(context.mesh.vertices), objective))}
+    return Fitted(result.basis.prefix(k), family.n_params, info)
+
+
+def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
+                  eps: float) -> Fitted:
+    """The fragment basis of :func:`~shaperep.spectral.fragments.fragment_basis` for the
+    mesh's coordinates at k, as a basis orthonormal in the Voronoi areas (so the metric and
+    the area-optimal projections coincide: the least squares in the original area).
+
+    ``eigenvalues`` of the returned basis are the greedy order 1..k (the fragments are not
+    eigenfunctions of one operator); n_params = 2P − 1 (α per part and the k split). P is
+    capped so that every part has ≥ 50 vertices and ≥ 8 functions on average.
+    """
+    mesh, k = context.mesh, context.k
+    n = len(mesh.vertices)
+    parts = max(1, min(parts, n // 50, k // 8))  # each part: ≥ 50 vertices, ≥ 8 functions
+    context.progress(f"fit: fragment basis, {parts} parts, k = {k}")
+    fb = fragment_basis(mesh, k, parts, x=np.asarray(mesh.vertices), width=width,
+                        partition_method=partition, eps=eps, solve=context.solve)
+    if fb.k < k:
+        raise ShapeRepError(f"the fragment basis has only {fb.k} independent functions for "
+                            f"k = {k}")
+    basis = Eigenbasis(np.arange(1.0, k + 1.0), fb.orthonormal, sp.diags(fb.areas).tocsr(),
+                       0.0, "fragments")
+    table = fb.part_table(np.asarray(mesh.vertices))
+    info = {"projection": "area-optimal (least squares in the original area)",
+            "parts": table, "n_parts": fb.n_parts,
+            **{key: value for key, value in fb.info.items() if key != "alpha_search"}}
+    return Fitted(basis, 2 * fb.n_parts - 1, info)
