@@ -41,6 +41,10 @@ methods:
   curvedness: {alpha: auto}        # (κ1²+κ2²)/2 (igl quadric, radius 3): not in the paper
   robust-lbo: {}                   # the field's other bases, beside the paper's
   lbo-full-mass: {}
+  # beyond the paper (docs/beyond.md): fitted to each shape at its k; n_params in every row
+  fragments: {params: {parts: 12, width: 0.4}}
+  tuned-conformal: {alpha: 0.4, params: {m: 20, max_solves: 6}}
+  hamiltonian: {params: {m: 20, max_solves: 6}}
 
 # Methods reported beside the paper's rows of another method in paper_comparison.csv
 # (method = curvedness, compares_to = interpolated, paper = the paper's interpolated number).

@@ -27,6 +27,10 @@ methods:
   interpolated-quadric: {method: interpolated, params: {estimator: quadric}, alpha: 0.4}
   robust-lbo: {}        # Sharp & Crane 2020, through robust-laplacian
   lbo-full-mass: {}     # the consistent P1 mass
+  # beyond the paper (docs/beyond.md), small and fast here: fitted to each shape at k
+  fragments: {params: {parts: 4}}
+  tuned-conformal: {params: {m: 5, max_solves: 3}}
+  hamiltonian: {params: {m: 6, max_solves: 3}}
 alpha_search: {xtol: 0.05}
 mse_vs_k: [10, 25, 50, 75, 100]
 # A small collection for the leaderboard: procedural shapes at a few sizes and noise levels
