@@ -112,6 +112,20 @@ figures:
     mesh: centaur
     title: "Fig 7: centaur"
     panels: [graph-laplacian, lbo, "curve:interpolated+curvedness", interpolated, curvedness]
+  # beyond the paper (docs/beyond.md): the best global α beside the fitted bases (with the
+  # fragments' partition)
+  beyond-horse:
+    mesh: horse
+    title: "Beyond: horse"
+    panels: [interpolated, fragments, tuned-conformal, hamiltonian]
+  beyond-armadillo:
+    mesh: armadillo
+    title: "Beyond: armadillo"
+    panels: [interpolated, fragments, tuned-conformal, hamiltonian]
+  beyond-centaur:
+    mesh: centaur
+    title: "Beyond: centaur"
+    panels: [interpolated, fragments, tuned-conformal, hamiltonian]
 
 # Sensitivity sweep (not part of `all`): `snakemake --cores 2 sensitivity` →
 # results/tables/sensitivity.csv and results/figures/sensitivity.png. Every quantity is one of

@@ -59,6 +59,10 @@ figures:
     mesh: barbell
     title: "Barbell: GL, LBO, α curve, optimal interpolated"
     panels: [graph-laplacian, lbo, "curve:interpolated", interpolated]
+  beyond:
+    mesh: barbell
+    title: "Barbell: best global α, fragments (with their parts), tuned"
+    panels: [interpolated, fragments, tuned-conformal, hamiltonian]
 # A small sweep (`snakemake sensitivity --cores 2 --configfile config/demo.yaml`); with no
 # paper numbers, its figure shows values relative to the first (reference) setting.
 sensitivity:

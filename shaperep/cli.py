@@ -230,13 +230,17 @@ def cmd_mse(args: argparse.Namespace) -> None:
     if args.json:
         samples = [] if result.search is None else [
             {"alpha": s.alpha, "mse": s.mse, "stage": s.stage} for s in result.search.samples]
-        print(json.dumps({**row, "alpha_samples": samples}))
+        fit = result.basis.info.get("fit")
+        print(json.dumps({**row, "alpha_samples": samples, **({"fit": fit} if fit else {})}))
         return
     from shaperep.geometry.readers import show
 
     alpha = "" if row["alpha"] is None else f"  alpha={row['alpha']:.4f}"
     print(f"{show(row['mesh'])}  n={row['n_vertices']}  {row['method']}  k={row['k']}{alpha}  "
           f"{row['projection']}  {row['measure']}={row['mse']:.6g}  ({row['seconds']:.1f} s)")
+    for part in result.basis.info.get("fit", {}).get("parts", []):
+        print(f"  part {part['part']:2d}: {part['vertices']:6d} V  k={part['k']:4d}  "
+              f"alpha={part['alpha']:.2f}  error share {100 * part['error_share']:5.1f} %")
 
 
 def cmd_basis(args: argparse.Namespace) -> None:

@@ -213,7 +213,8 @@ class Method:
     label : display name in figures and captions (default: ``name``).
     colour : matplotlib colour in figures (default: one chosen from the name).
     conventions : ``{bundle name: Defaults}``, e.g. ``{"paper": defaults(variant=...)}``.
-    properties : mathematical facts the contract tests check (:class:`Property`).
+    properties : mathematical facts the contract tests check (:class:`Property`); for a
+        fitted method, facts of its operator before fitting.
     example : parameters of one representative instance (the regression table, tests).
     fit : for a method whose basis is fitted to the shape at k (a tuned metric, a fragment
         basis): ``fit(FitContext) -> Fitted``. Then every run fits; ``operator`` (if given)

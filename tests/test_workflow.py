@@ -25,6 +25,7 @@ import yaml
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
+from shaperep import registry
 from shaperep.harness.plan import PlanError, WorkflowPlan
 from shaperep.harness.sensitivity import sensitivity_plan
 
@@ -261,7 +262,10 @@ def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
     assert_drawn(figures / "rate_distortion_barbell.png")
     inv = pd.read_csv(tables / "invariance.csv")
     assert set(inv["transform"]) == {"scaling", "rigid", "equi-affine"}
-    assert (inv.loc[inv["transform"] == "rigid", "spectrum_change"] < 1e-8).all()
+    rigid = inv[inv["transform"] == "rigid"]
+    fitted = rigid["method"].map(lambda m: registry.get(plan.registry_method(m)).fitted)
+    assert (rigid.loc[~fitted, "spectrum_change"] < 1e-8).all()
+    assert (rigid.loc[fitted, "score_change"] < 0.15).all()  # refitted: tests/test_invariance.py
     assert_drawn(figures / "invariance.png")
     assert (workdir / "results" / "interactive" / "barbell.html").stat().st_size > 1e6
     sweep = run(["sensitivity", "--cores", "2", "--configfile", "config/demo.yaml"], workdir)

@@ -27,7 +27,7 @@ import numpy as np
 
 from shaperep import registry
 from shaperep.geometry.mesh import Mesh
-from shaperep.method import Method
+from shaperep.method import FitContext, Method
 from shaperep.spectral.eigen import solve_eigenbasis
 from shaperep.spectral.projection import Projector
 
@@ -70,9 +70,13 @@ def transformed(mesh: Mesh, kind: str, pose: Mesh | None = None) -> Mesh:
 
 
 def declares(method: Method, kind: str, params: Mapping[str, Any]) -> bool:
-    """Whether ``method`` declares the property matching ``kind`` at ``params``."""
+    """Whether ``method`` declares the property matching ``kind`` at ``params``. A fitted
+    method's properties are those of its operator before fitting; the fit reads the
+    coordinates, so only the rigid motion is expected to leave its basis alone."""
     if kind == "rigid":
         return True
+    if method.fitted:
+        return False
     wanted = PROPERTY_OF[kind]
     return any(p.kind == wanted and all(params.get(n) == v for n, v in p.at)
                for p in method.properties)
@@ -92,6 +96,11 @@ def invariance_rows(mesh: Mesh, method: str, params: Mapping[str, Any], k: int,
     plugin = registry.get(method)
 
     def solve(m: Mesh):
+        if plugin.fitted:  # refitted on every transformed mesh: the fit is part of the basis
+            context = FitContext(m, k, params, "area-optimal", "area",
+                                 lambda s, ms, kk: solve_eigenbasis(s, ms, kk, solver, threads),
+                                 lambda text: None)
+            return plugin.fit(context).basis
         return solve_eigenbasis(*plugin.build(m, **params), k, solver, threads)
 
     reference = solve(mesh)

@@ -30,7 +30,7 @@ from shaperep import registry
 from shaperep.geometry.sources import load_mesh
 from shaperep.harness.request import RunRequest
 from shaperep.harness.rows import score_rows
-from shaperep.harness.run import execute, solve
+from shaperep.harness.run import solve
 
 KEY_COLUMNS = ["mesh", "method", "params", "k", "projection", "measure"]
 VALUE_COLUMNS = ["mse", "eigenvalue_k"]
@@ -107,8 +107,7 @@ def compute_table(selected: Sequence[Case] | None = None,
         mesh = meshes[key]
         request = RunRequest.create(case.mesh, case.method, case.k + 1, params=case.params,
                                     close_holes=case.close_holes)
-        fitted = registry.get(case.method).fitted
-        basis = execute(request, mesh).basis if fitted else solve(request, mesh)
+        basis = solve(request, mesh)
         ks = sorted({gap_below(basis.eigenvalues, round(f * case.k)) for f in ks_fraction})
         for row in score_rows(mesh, basis, ks, ["metric", "area-optimal"],
                               ["area", "frobenius"], method=case.method,

@@ -6,13 +6,20 @@ its parameter count."""
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse as sp
 
 from shaperep.errors import ShapeRepError
+from shaperep.geometry.operators import cotan_stiffness
 from shaperep.method import FitContext, Fitted
 from shaperep.spectral.basis import Eigenbasis
+from shaperep.spectral.eigen import relative_residuals
 from shaperep.spectral.fragments import fragment_basis
 from shaperep.spectral.tuning import Family, exact_score, tune
+
+
+def _sym(matrix: np.ndarray) -> np.ndarray:
+    return 0.5 * (matrix + matrix.T)
 
 
 def objective_for(projection: str, measure: str) -> str:
@@ -21,6 +28,21 @@ def objective_for(projection: str, measure: str) -> str:
     Σ a|x − x̂|²) for the area measures. Tuned methods declare the area-optimal projection
     under ``principled``, so the score they are tuned for is the score they report."""
     return "frobenius" if measure in ("frobenius", "sum-squared") else "area"
+
+
+def start_alpha(context: FitContext, family: Family) -> float:
+    """α* of the family at β = 0 (the interpolated metric) for the request's score at k:
+    the package's α search (:func:`~shaperep.spectral.alpha.search_alpha`, xtol 0.02)."""
+    from shaperep.spectral.alpha import search_alpha
+
+    def build(alpha: float):
+        return family.operators(np.r_[alpha, np.zeros(family.n_params - 1)])
+
+    found = search_alpha(context.mesh, build, context.k, projection=context.projection,
+                         measure=context.measure, solve=context.solve, xtol=0.02)
+    context.progress(f"fit: start at the interpolated α* = {found.alpha:.4f} "
+                     f"({context.measure} {found.mse:.6g})")
+    return float(found.alpha)
 
 
 def fit_family(context: FitContext, family: Family, theta0: np.ndarray,
@@ -60,8 +82,10 @@ def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
     mesh's coordinates at k, as a basis orthonormal in the Voronoi areas (so the metric and
     the area-optimal projections coincide: the least squares in the original area).
 
-    ``eigenvalues`` of the returned basis are the greedy order 1..k (the fragments are not
-    eigenfunctions of one operator); n_params = 2P − 1 (α per part and the k split). P is
+    The basis is the Rayleigh–Ritz basis of the LBO in the fragment span (eigenvalues: Ritz
+    values; residual: theirs as LBO eigenpairs, large — the fragments are not eigenfunctions
+    of one operator); a prefix k' < k is its k' smoothest functions. n_params = 2P − 1 (α per
+    part and the k split). P is
     capped so that every part has ≥ 50 vertices and ≥ 8 functions on average.
     """
     mesh, k = context.mesh, context.k
@@ -73,10 +97,17 @@ def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
     if fb.k < k:
         raise ShapeRepError(f"the fragment basis has only {fb.k} independent functions for "
                             f"k = {k}")
-    basis = Eigenbasis(np.arange(1.0, k + 1.0), fb.orthonormal, sp.diags(fb.areas).tocsr(),
-                       0.0, "fragments")
+    # Rayleigh–Ritz of the LBO in the fragment span: the same span (so the same score at k),
+    # ordered by Dirichlet energy like every other basis, with meaningful eigenvalues (Ritz
+    # values, ≥ the LBO's) and their true residuals as eigenpairs of the LBO
+    stiffness, mass = cotan_stiffness(mesh), sp.diags(fb.areas).tocsr()
+    q = fb.orthonormal
+    ritz, rotation = scipy.linalg.eigh(_sym(q.T @ (stiffness @ q)))
+    phi = q @ rotation
+    residual = float(relative_residuals(stiffness, mass, ritz, phi).max())
+    basis = Eigenbasis(ritz, phi, mass, residual, "fragments")
     table = fb.part_table(np.asarray(mesh.vertices))
     info = {"projection": "area-optimal (least squares in the original area)",
-            "parts": table, "n_parts": fb.n_parts,
+            "parts": table, "n_parts": fb.n_parts, "labels": [int(v) for v in fb.labels],
             **{key: value for key, value in fb.info.items() if key != "alpha_search"}}
     return Fitted(basis, 2 * fb.n_parts - 1, info)

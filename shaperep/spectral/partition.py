@@ -35,6 +35,7 @@ PARTITION_METHODS = ("spectral", "geodesic")
 DEFAULT_WIDTH = 0.1
 DEFAULT_THRESHOLD = 0.25
 SEED = 12
+TIE = 1e-9  # relative: distances this close count as equal (farthest-point ties)
 
 
 def blas_limited(fn: Callable) -> Callable:
@@ -102,6 +103,13 @@ def spectral_partition(mesh, n_parts: int, n_eigs: int | None = None, *,
     return _make_connected(labels, edge_graph(mesh), voronoi_areas(mesh))
 
 
+def _farthest(dist: np.ndarray) -> int:
+    """The first vertex within a relative ``TIE`` of the largest distance: on a symmetric
+    mesh many vertices tie, and round-off (a rigid motion of the mesh) must not pick
+    another one."""
+    return int(np.flatnonzero(dist >= dist.max() * (1.0 - TIE))[0])
+
+
 def geodesic_partition(mesh, n_parts: int, start: int = 0) -> np.ndarray:
     """Labels (n,) of the graph-geodesic Voronoi cells of ``n_parts`` farthest-point seeds
     (the first seed is the vertex farthest from ``start``)."""
@@ -110,13 +118,13 @@ def geodesic_partition(mesh, n_parts: int, start: int = 0) -> np.ndarray:
         raise ShapeRepError(f"n_parts = {n_parts} must be in [1, {n}]")
     graph = edge_graph(mesh)
     dist = csgraph.dijkstra(graph, indices=start)
-    seeds = [int(np.argmax(dist))]
+    seeds = [_farthest(dist)]
     best = csgraph.dijkstra(graph, indices=seeds[0])
     labels = np.zeros(n, dtype=np.int64)
     for p in range(1, n_parts):
-        seeds.append(int(np.argmax(best)))
+        seeds.append(_farthest(best))
         d = csgraph.dijkstra(graph, indices=seeds[-1])
-        closer = d < best
+        closer = d < best * (1.0 - TIE)  # a tie stays with the earlier seed
         labels[closer], best = p, np.minimum(best, d)
     return _make_connected(labels, graph, voronoi_areas(mesh))
 

@@ -137,7 +137,8 @@ properties:
       additionalProperties: false
   figures:
     type: object
-    propertyNames: {pattern: "^fig[0-9]+$"}
+    # the paper's figN, or beyond-…: names that cannot collide with the other figure files
+    propertyNames: {pattern: "^(fig[0-9]+|beyond(-[a-z0-9]+)*)$"}
     additionalProperties:
       type: object
       properties:

@@ -40,15 +40,18 @@ def method_colour(styles: Styles, method: str) -> str:
 
 
 def draw_mesh(ax, vertices: np.ndarray, faces: np.ndarray, values: np.ndarray,
-              norm: mcolors.Normalize, view: Mapping[str, Any] | None = None) -> None:
-    """Shaded surface of (vertices (n, 3), faces (m, 3)) coloured by per-vertex ``values`` (n,)."""
+              norm: mcolors.Normalize, view: Mapping[str, Any] | None = None,
+              cmap: Any = None, categorical: bool = False) -> None:
+    """Shaded surface of (vertices (n, 3), faces (m, 3)) coloured by per-vertex ``values`` (n,)
+    (a face: the mean of its corners, or its first corner's value when ``categorical``)."""
     view = {**DEFAULT_VIEW, **(view or {})}
     tri = vertices[faces]
     normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
     light = LIGHT / np.linalg.norm(LIGHT)
     shade = 0.45 + 0.55 * np.abs(normals @ _view_light(view, light))
-    rgba = plt.get_cmap(CMAP)(norm(values[faces].mean(axis=1)))
+    face_values = values[faces[:, 0]] if categorical else values[faces].mean(axis=1)
+    rgba = plt.get_cmap(cmap or CMAP)(norm(face_values))
     rgba[:, :3] *= shade[:, None]
     ax.add_collection3d(Poly3DCollection(tri, facecolors=rgba, edgecolors="none",
                                          linewidths=0))

@@ -89,6 +89,17 @@ def scale_text(low: float, high: float) -> str:
             f"{high:.2g} (mesh units), shared by every figure of this mesh")
 
 
+def _partition_panel(ax, mesh: Mesh, labels: np.ndarray, view: Mapping[str, Any] | None) -> None:
+    """The parts of a fragment basis on the original shape, one categorical colour each."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    colours = ListedColormap(plt.cm.tab20.colors[: max(1, int(labels.max()) + 1)])
+    norm = BoundaryNorm(np.arange(-0.5, labels.max() + 1.0), colours.N)
+    draw_mesh(ax, mesh.vertices, mesh.faces, labels.astype(float), norm, view, cmap=colours,
+              categorical=True)
+    ax.set_title(f"partition ({int(labels.max()) + 1} parts)", pad=-4)
+
+
 def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: int,
                           measure: str, view: Mapping[str, Any] | None, title: str,
                           png: str | Path, pdf: str | Path, caption_out: str | Path,
@@ -110,12 +121,22 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
     if scale is None and recon:
         scale = log_scale([r.vertex_error for _, r, _, _ in recon])
     norm = mcolors.LogNorm(*scale, clip=True) if recon else None
-    fig = plt.figure(figsize=(3.2 * len(panels) + 0.6, 3.6))
-    parts, recon_iter = [], iter(recon)
-    for i, p in enumerate(panels, start=1):
+    labelled = {id(p): b.info["fit"]["labels"] for p, _, _, b in recon
+                if "labels" in b.info.get("fit", {})}  # fragment bases: their partition too
+    columns = len(panels) + len(labelled)
+    fig = plt.figure(figsize=(3.2 * columns + 0.6, 3.6))
+    parts, recon_iter, i = [], iter(recon), 0
+    for p in panels:
+        i += 1
         if p["kind"] == "reconstruction":
             p, r, value, basis = next(recon_iter)
-            ax = fig.add_subplot(1, len(panels), i, projection="3d")
+            if id(p) in labelled:
+                _partition_panel(fig.add_subplot(1, columns, i, projection="3d"), mesh,
+                                 np.asarray(labelled[id(p)]), view)
+                parts.append(f"{len(set(labelled[id(p)]))} parts of "
+                             f"{method_label(styles, p['method'])} (colours)")
+                i += 1
+            ax = fig.add_subplot(1, columns, i, projection="3d")
             draw_mesh(ax, r.reconstructed, mesh.faces, r.vertex_error, norm, view)
             alpha = basis.info.get("params", {}).get("alpha")
             a_text = "" if alpha is None else f", α = {alpha:.3f}"
@@ -126,7 +147,7 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
                 text += f" (paper {p['paper']:g})"
             parts.append(text)
         else:
-            ax = fig.add_subplot(1, len(panels), i)
+            ax = fig.add_subplot(1, columns, i)
             curves = p.get("curves") or [p]
             for c in curves:
                 samples = pd.read_csv(c["samples"])
