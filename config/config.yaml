@@ -66,7 +66,7 @@ gallop:
   reference: horse     # one basis per method, from this entry of `meshes`
   k: 300
   close_holes: true
-  methods: [interpolated, graph-laplacian]
+  methods: [interpolated, graph-laplacian, fragments, tuned-conformal, hamiltonian]
   poses: [horse_gallop_01, horse_gallop_02, horse_gallop_03, horse_gallop_04,
           horse_gallop_05, horse_gallop_06, horse_gallop_07, horse_gallop_08,
           horse_gallop_09, horse_gallop_10, horse_gallop_11, horse_gallop_12,

@@ -19,7 +19,8 @@ M = Parameter("m", 20, "number of smooth bumps χ_j spanning v (at most n/20)", 
               high=200)
 GAMMA_MAX = Parameter("gamma_max", 2.0, "bound on γ_j (units of Weyl's λ_k)", low=0.0,
                       high=100.0)
-MAX_SOLVES = Parameter("max_solves", 6, "cap on full eigen solves (2k pairs) of one fit",
+MAX_SOLVES = Parameter("max_solves", 6,
+                       "cap on full eigen solves (k + k/2 pairs each) of one fit",
                        low=1, high=100)
 
 

@@ -2,11 +2,11 @@
 
 ψ_j are the first m non-constant LBO eigenfunctions (scaled to max |ψ_j| = 1); θ = (α, β) —
 m + 1 parameters — is tuned to minimise the request's score at k, with exact gradients through
-the eigenpairs (Rayleigh–Ritz in the anchor's 2k eigenvectors) and a trust-region L-BFGS-B
-(:mod:`shaperep.spectral.tuning`). β = 0 is ``interpolated`` at α; the fit starts from the
+the eigenpairs (Rayleigh–Ritz in the anchor's k + k/2 eigenvectors) and a trust-region
+L-BFGS-B (:mod:`shaperep.spectral.tuning`). β = 0 is ``interpolated`` at α; the fit starts from the
 interpolated metric's α* at k (``start=search``, the package's α search) or from the given α.
 Conformal in 2-D: the cotangent stiffness is unchanged and only the mass moves. ``max_solves``
-caps the full eigen solves of one fit (each of 2k pairs), after the α search's.
+caps the full eigen solves of one fit (each of k + k/2 pairs), after the α search's.
 """
 
 import numpy as np
@@ -22,7 +22,8 @@ M = Parameter("m", 20, "number of LBO eigenfunctions ψ_j in u (at most n/4)",
 BETA_MAX = Parameter("beta_max", 1.5, "bound on |β_j|", low=0.0, high=10.0)
 START = Parameter("start", "search", "start α: the interpolated metric's α* at k (search) or "
                   "the given alpha", choices=("search", "given"))
-MAX_SOLVES = Parameter("max_solves", 6, "cap on full eigen solves (2k pairs) of one fit",
+MAX_SOLVES = Parameter("max_solves", 6,
+                       "cap on full eigen solves (k + k/2 pairs each) of one fit",
                        low=1, high=100)
 
 

@@ -86,10 +86,11 @@ def _add_method_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--measure", choices=list(MEASURES), default=None,
                    help="error measure: area (default, ∫|S−Ŝ|² da), frobenius, ... (the α "
                         "search minimises it)")
-    p.add_argument("--solver", default=None, help="eigen solver: sliced (default), arpack "
-                                                  "(the baseline) or dense")
+    p.add_argument("--solver", default=None, help="eigen solver: ldlt (default), sliced, "
+                                                  "arpack (the baseline) or dense")
     p.add_argument("--threads", type=_positive_int, default=None,
-                   help="BLAS/solver threads (default: 1, the faster on 2 cores)")
+                   help="CPU budget: ldlt's worker processes (default: 2) or the BLAS "
+                        "threads of the others (default: 1, the faster on 2 cores)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
 

@@ -10,7 +10,9 @@ from shaperep.geometry.operators import voronoi_areas
 from shaperep.spectral.eigen import solve_eigenbasis
 from shaperep.spectral.projection import Projector
 
-NAMES = registry.names()
+#: methods with an operator (a fitted method's prefix is the smoothest part of its fit at k,
+#: not a fit at the smaller k: docs/beyond.md)
+NAMES = [name for name in registry.names() if registry.get(name).operator is not None]
 
 
 def _basis(mesh, name, k, **params):

@@ -116,9 +116,9 @@ def _fit(request: RunRequest, mesh: Mesh, method, start: float, progress) -> Run
     fitted = method.fit(context)
     seconds = time.perf_counter() - start
     fitted_alpha = fitted.info.get("alpha") if method.has_alpha else None
-    basis = fitted.basis.with_info(**_provenance(request, mesh, fitted_alpha),
-                                   n_params=int(fitted.n_params), fit=dict(fitted.info),
-                                   fit_solves=len(calls), alpha_search_seconds=seconds)
+    basis = replace(fitted.basis, seconds=seconds).with_info(
+        **_provenance(request, mesh, fitted_alpha), n_params=int(fitted.n_params),
+        fit=dict(fitted.info), fit_solves=len(calls), alpha_search_seconds=seconds)
     if basis.k != request.k or basis.n != mesh.n_vertices:
         raise ShapeRepError(f"method {request.method!r} returned a basis of shape "
                             f"{basis.eigenvectors.shape}, not ({mesh.n_vertices}, {request.k})")

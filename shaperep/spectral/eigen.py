@@ -19,13 +19,15 @@ Solvers (:data:`SOLVERS`):
 - ``arpack``: the baseline, ARPACK shift-invert with SuperLU (:mod:`shaperep.spectral.arpack`);
 - ``dense``: LAPACK, used automatically for n ≤ :data:`DENSE_LIMIT` or k ≥ n − 1.
 
-``threads`` is the job's CPU budget: the worker processes of ``ldlt``, the BLAS/LAPACK threads
-of the others (default :data:`DEFAULT_THREADS`).
+``threads`` is the job's CPU budget: the worker processes of ``ldlt`` (default
+:data:`DEFAULT_WORKERS`), the BLAS/LAPACK threads of the others (default
+:data:`DEFAULT_THREADS`).
 """
 
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections.abc import Callable
 
@@ -45,6 +47,9 @@ ORTHONORMALITY_TOL = 1e-8
 RESIDUAL_TOL = 1e-6
 #: BLAS threads of a solve when none are given (benchmarks/bench_threads.py measures 1 vs 2).
 DEFAULT_THREADS = 1
+#: worker processes of a process-parallel engine when none are given: both cores of the
+#: 2-core target (each worker single-threaded, so no BLAS oversubscription)
+DEFAULT_WORKERS = min(2, os.cpu_count() or 1)
 
 _LAST_ORDERING: list = [None]  # the ldlt engine's symbolic analysis, reused across α
 
@@ -155,8 +160,9 @@ def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None,
     k : number of pairs, 1 ≤ k ≤ n.
     solver : a key of :data:`SOLVERS` (default :data:`DEFAULT_SOLVER`); small problems use
         ``dense`` whatever is asked (the basis's ``solver`` says which ran).
-    threads : the solve's CPU budget (default :data:`DEFAULT_THREADS`): worker processes of
-        ``ldlt``, BLAS/LAPACK threads of the others.
+    threads : the solve's CPU budget: worker processes of ``ldlt`` (default
+        :data:`DEFAULT_WORKERS`), BLAS/LAPACK threads of the others (default
+        :data:`DEFAULT_THREADS`).
     """
     stiffness, mass = sp.csr_matrix(stiffness, dtype=np.float64), sp.csr_matrix(mass,
                                                                                  dtype=np.float64)
@@ -168,7 +174,7 @@ def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None,
     s_scale = power_of_two_near(stiffness.diagonal())
     m_scale = power_of_two_near(mass.diagonal())
     scaled_s, scaled_m = stiffness / s_scale, mass / m_scale
-    threads = threads or DEFAULT_THREADS
+    threads = threads or (DEFAULT_WORKERS if name in PROCESS_PARALLEL else DEFAULT_THREADS)
     with threadpool_limits(limits=1 if name in PROCESS_PARALLEL else threads):
         start = time.perf_counter()
         if name in PROCESS_PARALLEL:

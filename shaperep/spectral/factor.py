@@ -5,7 +5,7 @@ shift σ gives the same pattern and one symbolic analysis (an :class:`Ordering`)
 shift and every mass with that pattern. :func:`make_factor` returns a per-process
 :class:`Factor` with ``factor(σ) -> negative-pivot count or None`` and ``solve(b)``.
 
-Backends (measurements in docs/engine_notes.md):
+Backends (measurements in docs/engine.md):
 
 * ``"qdldl"``: LDLᵀ without pivoting (1×1 pivots: the negative entries of D are the count),
   internal AMD. ``Solver.update`` reports no zero pivot (it returns D with a 0, or garbage if

@@ -64,7 +64,8 @@ def fit_family(context: FitContext, family: Family, theta0: np.ndarray,
 
     result = tune(family, np.asarray(context.mesh.vertices), k, objective=objective,
                   theta0=theta0, max_solves=max_solves, solve=context.solve,
-                  anchor_k=min(2 * k, n - 2), progress=report)
+                  anchor_k=min(k + max(20, k // 2), n - 2), inner_maxiter=20,
+                  progress=report)
     info = {"objective": objective, "theta": [float(t) for t in result.theta],
             **({"alpha": float(result.theta[0])} if family.names[0] == "alpha" else {}),
             "names": list(family.names), "exact_solves": result.n_solves,

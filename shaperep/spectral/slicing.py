@@ -4,7 +4,7 @@ S (n, n) sparse symmetric positive semidefinite, M (n, n) symmetric positive def
 diagonal given as an (n,) array or a sparse matrix, or a general sparse SPD matrix such as the
 consistent P1 mass). Eigenvalues are in the units of S / M.
 
-Method (docs/engine_notes.md has the measurements):
+Method (docs/engine.md has the measurements):
 
 1. Sylvester's law of inertia: an LDLᵀ factorisation of S − σM has exactly N(σ) negative
    pivots, N(σ) = number of eigenvalues below σ (:mod:`shaperep.spectral.factor`).
@@ -72,7 +72,7 @@ class SlicedResult:
 
 
 def choose_backend(n: int, backend: str = "auto") -> str:
-    """The factorisation backend for n unknowns (measured, docs/engine_notes.md).
+    """The factorisation backend for n unknowns (measured, docs/engine.md).
 
     qdldl (AMD, no pivoting) below QDLDL_LIMIT; above it MKL PARDISO if installed, else
     SuperLU with METIS (less fill than AMD: faster than qdldl at 40k), else qdldl.

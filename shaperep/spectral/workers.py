@@ -34,7 +34,7 @@ import pickle
 import signal
 import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
@@ -112,22 +112,47 @@ def _portable(exc: Exception) -> Exception:
     return exc
 
 
-@contextlib.contextmanager
-def _sigterm_as_exit() -> Iterator[None]:
-    """Turn SIGTERM into SystemExit(143) in the main thread while the block runs."""
-    if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL):
-        yield
-        return
+SIGNAL_POLL = 0.25  # s: how often a waiting pool looks at a received signal
 
-    def _raise(signum, frame):
-        raise SystemExit(128 + signum)
 
-    signal.signal(signal.SIGTERM, _raise)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+class _Signals:
+    """While a pool runs, SIGINT and SIGTERM set a flag instead of raising at an arbitrary
+    bytecode: an exception raised inside a finaliser or ``__del__`` is printed and dropped by
+    Python, and the solve would go on. The pool raises at safe points (after each result, on
+    exit): KeyboardInterrupt for SIGINT, SystemExit(128 + 15) for SIGTERM. Only the main
+    thread can install handlers; elsewhere (or with a handler already installed for SIGTERM)
+    the defaults stay."""
+
+    def __init__(self) -> None:
+        self.received: int | None = None
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> _Signals:
+        if threading.current_thread() is not threading.main_thread():
+            return self
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            current = signal.getsignal(signum)
+            if signum == signal.SIGTERM and current is not signal.SIG_DFL:
+                continue  # someone else handles SIGTERM (e.g. Snakemake): leave it
+            if signum == signal.SIGINT and current is not signal.default_int_handler:
+                continue
+            self._previous[signum] = signal.signal(signum, self._record)
+        return self
+
+    def _record(self, signum, frame) -> None:
+        self.received = signum
+
+    def check(self) -> None:
+        """Raise for a signal received so far."""
+        if self.received == signal.SIGINT:
+            raise KeyboardInterrupt
+        if self.received is not None:
+            raise SystemExit(128 + self.received)
+
+    def __exit__(self, *exc) -> None:
+        for signum, previous in self._previous.items():
+            signal.signal(signum, previous)
+        self._previous = {}
 
 
 class Pool:
@@ -146,11 +171,13 @@ class Pool:
         self._procs: list[Any] = []
         self._conns: list[Connection] = []
         self._guard: contextlib.ExitStack | None = None
+        self._signals = _Signals()
         self.cpu_seconds = [0.0] * self.workers  # CPU time of the tasks each worker ran
 
     def __enter__(self) -> Pool:
         self._guard = contextlib.ExitStack()
-        self._guard.enter_context(_sigterm_as_exit())
+        if self.workers > 1:  # in-process: the default handlers interrupt at once
+            self._signals = self._guard.enter_context(_Signals())
         # pin BLAS/OpenMP threads before forking: the children inherit the limits. Calling
         # threadpoolctl inside a forked child after MKL has run crashes (Intel OpenMP).
         self._guard.enter_context(threadpool_limits(limits=1))
@@ -174,13 +201,15 @@ class Pool:
 
     def __exit__(self, exc_type, exc, tb) -> None:
         try:
-            if exc_type is None:
+            if exc_type is None and self._signals.received is None:
                 self._shutdown()
             else:
                 self._terminate()
         finally:
             if self._guard is not None:
                 self._guard.close()
+        if exc_type is None:
+            self._signals.check()  # a signal during the last task or the serial part
 
     def map(self, tasks: Sequence[Any]) -> list[Any]:
         """Run every task; return the results in task order. A task's exception is raised."""
@@ -202,7 +231,9 @@ class Pool:
                     busy[conn] = index
             if not busy:
                 break
-            for conn in wait(list(busy)):
+            ready = wait(list(busy), timeout=SIGNAL_POLL)
+            self._signals.check()
+            for conn in ready:
                 index = busy.pop(conn)  # type: ignore[call-overload]
                 try:
                     status, value, cpu = conn.recv()
