@@ -9,11 +9,11 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
 
-from shaperep.errors import ShapeRepError
+from shaperep.errors import NumericalError, ShapeRepError
 from shaperep.geometry.operators import cotan_stiffness
 from shaperep.method import FitContext, Fitted
 from shaperep.spectral.basis import Eigenbasis
-from shaperep.spectral.eigen import relative_residuals
+from shaperep.spectral.eigen import relative_residuals, solve_eigenbasis
 from shaperep.spectral.fragments import fragment_basis
 from shaperep.spectral.tuning import Family, exact_score, tune
 
@@ -93,8 +93,17 @@ def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
     n = len(mesh.vertices)
     parts = max(1, min(parts, n // 50, k // 8))  # each part: ≥ 50 vertices, ≥ 8 functions
     context.progress(f"fit: fragment basis, {parts} parts, k = {k}")
+    def solve_part(stiffness, mass, count):
+        # a part's support may be a thin or disconnected patch (several null modes): if the
+        # request's engine refuses it, the reference solver (ARPACK shift-invert) does it
+        try:
+            return context.solve(stiffness, mass, count)
+        except NumericalError as exc:
+            context.progress(f"fit: a part's eigenproblem fell back to arpack ({exc})")
+            return solve_eigenbasis(stiffness, mass, count, "arpack")
+
     fb = fragment_basis(mesh, k, parts, x=np.asarray(mesh.vertices), width=width,
-                        partition_method=partition, eps=eps, solve=context.solve)
+                        partition_method=partition, eps=eps, solve=solve_part)
     if fb.k < k:
         raise ShapeRepError(f"the fragment basis has only {fb.k} independent functions for "
                             f"k = {k}")
