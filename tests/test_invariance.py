@@ -73,3 +73,19 @@ def test_intrinsic_methods_do_not_see_an_exact_isometry():
         (row,) = invariance_rows(sheet, name, params, 20, ["isometry"], folded)
         if row["declared"]:
             assert row["spectrum_change"] < 1e-9, name
+
+
+def test_figure_with_a_transformation_only_one_mesh_has(tmp_path):
+    """The horse has an isometry row (a gallop pose), the others not: blank cells, no error
+    (the paper run's invariance figure failed on this)."""
+    import pandas as pd
+
+    from shaperep.harness.figures.views import invariance_figure
+
+    rows = [{"mesh": mesh, "method": method, "transform": kind, "k": 20,
+             "spectrum_change": 1e-3, "score_change": 1e-3, "declared": kind == "rigid"}
+            for mesh, kinds in (("horse", ("rigid", "isometry")), ("centaur", ("rigid",)))
+            for method in ("lbo", "interpolated") for kind in kinds]
+    caption = invariance_figure(pd.DataFrame(rows), tmp_path / "i.png", tmp_path / "i.pdf",
+                                tmp_path / "i.txt", {})
+    assert (tmp_path / "i.png").stat().st_size > 1000 and "Invariance" in caption

@@ -111,16 +111,22 @@ def invariance_figure(table: pd.DataFrame, png: str | Path, pdf: str | Path,
     for ax, mesh in zip(axes[0], meshes, strict=True):
         rows = table[table["mesh"] == mesh]
         methods = list(dict.fromkeys(rows["method"]))
+        # every mesh on the same columns; a transformation a mesh lacks (the isometry needs a
+        # pose) is a blank cell
         grid = rows.pivot(index="method", columns="transform",
-                          values="spectrum_change").loc[methods, transforms]
+                          values="spectrum_change").reindex(index=methods, columns=transforms)
         declared = rows.pivot(index="method", columns="transform",
-                              values="declared").loc[methods, transforms]
+                              values="declared").reindex(index=methods, columns=transforms)
         image = ax.imshow(np.log10(np.maximum(grid.to_numpy(float), 1e-16)), cmap="viridis",
                           vmin=-16, vmax=0, aspect="auto")
         for i, j in np.ndindex(grid.shape):
+            value = grid.iloc[i, j]
+            if not np.isfinite(value):
+                ax.text(j, i, "–", ha="center", va="center", fontsize=5.5)
+                continue
             mark = " ✓" if bool(declared.iloc[i, j]) else ""
-            ax.text(j, i, f"{grid.iloc[i, j]:.0e}{mark}", ha="center", va="center",
-                    fontsize=5.5, color="w" if grid.iloc[i, j] < 1e-6 else "k")
+            ax.text(j, i, f"{value:.0e}{mark}", ha="center", va="center",
+                    fontsize=5.5, color="w" if value < 1e-6 else "k")
         ax.set_xticks(range(len(transforms)), transforms, rotation=30, ha="right")
         ax.set_yticks(range(len(methods)), [method_label(styles, m) for m in methods]
                       if ax is axes[0][0] else [])
