@@ -53,11 +53,18 @@ def _copy_repo(target: Path) -> Path:
     return target
 
 
+def _default_sigint() -> None:
+    # a shell starts background jobs with SIGINT ignored and children inherit it; Snakemake
+    # stops its jobs with SIGINT, so a run under `pytest &` could not be stopped
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _snakemake(cwd: Path, *extra: str, **kwargs) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(cwd)}
     return subprocess.Popen([sys.executable, "-m", "snakemake", *DEMO, *extra], cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=env, start_new_session=True, **kwargs)
+                            env=env, start_new_session=True, preexec_fn=_default_sigint,
+                            **kwargs)
 
 
 def _complete(cwd: Path, *extra: str) -> str:

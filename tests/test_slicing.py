@@ -302,8 +302,11 @@ def test_inside_a_daemonic_pool_worker(sphere3):
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
 def test_signal_stops_workers(tmp_path, signum):
     script = tmp_path / "run.py"
+    # a shell starts background jobs with SIGINT ignored, and a child inherits that: restore
+    # the default, as for a user at a terminal (else the test fails when pytest runs with &)
     script.write_text(textwrap.dedent("""
-        import sys
+        import signal, sys
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         from shaperep import registry
         from shaperep.geometry.sources import load_mesh
         from shaperep.spectral import workers

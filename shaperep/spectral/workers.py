@@ -208,8 +208,9 @@ class Pool:
         finally:
             if self._guard is not None:
                 self._guard.close()
-        if exc_type is None:
-            self._signals.check()  # a signal during the last task or the serial part
+        # a signal received while the pool ran wins over whatever else ended it (a worker the
+        # signal killed raises "died", which a caller may catch and work around)
+        self._signals.check()
 
     def map(self, tasks: Sequence[Any]) -> list[Any]:
         """Run every task; return the results in task order. A task's exception is raised."""
@@ -239,6 +240,7 @@ class Pool:
                     status, value, cpu = conn.recv()
                     self.cpu_seconds[self._conns.index(conn)] += cpu
                 except (EOFError, OSError):
+                    self._signals.check()  # a worker killed by the signal the pool received
                     raise NumericalError("a band worker process died") from None
                 if status == "ok":
                     results[index] = value
