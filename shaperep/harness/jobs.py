@@ -16,7 +16,6 @@ from typing import Any
 
 import pandas as pd
 
-from shaperep import registry
 from shaperep.geometry.mesh import Mesh
 from shaperep.geometry.sources import load_mesh
 from shaperep.harness.joblog import log
@@ -49,10 +48,7 @@ def basis_job(request: Mapping[str, Any], mesh_path: str | Path, out: str | Path
     r = RunRequest.from_dict(request).for_mesh(mesh.n_vertices)
     log.info("%s %s k=%d params=%s (%s, %d threads)", mesh.name, r.method, r.k,
              r.params_at(), r.solver, r.threads)
-    if registry.get(r.method).fitted:  # a fit: its steps go to the job's log
-        basis = execute(r, mesh, progress=lambda step: log.info("%s", step)).basis
-    else:
-        basis = solve(r, mesh)
+    basis = solve(r, mesh, progress=lambda step: log.info("%s", step))  # a fit's steps
     basis.save(out)
     log.info("solved in %.1f s (%s), residual %.1e", basis.seconds, basis.solver,
              basis.residual)

@@ -50,9 +50,11 @@ def operator_at(request: RunRequest, mesh: Mesh) -> Callable[[float | None], tup
 
 
 def solve(request: RunRequest, mesh: Mesh, k: int | None = None,
-          alpha: float | None = None) -> Eigenbasis:
+          alpha: float | None = None,
+          progress: Callable[[str], None] | None = None) -> Eigenbasis:
     """The basis of size k (default: the request's) at a fixed α (default: the request's).
-    A fitted method is fitted at k (its operator before fitting is never the answer)."""
+    A fitted method is fitted at k (its operator before fitting is never the answer), its
+    steps reported to ``progress``."""
     request = request.for_mesh(mesh.n_vertices)
     k = request.k if k is None else k
     check_k(mesh, k)
@@ -62,7 +64,7 @@ def solve(request: RunRequest, mesh: Mesh, k: int | None = None,
             raise ShapeRepError(f"method {request.method!r} fits its own parameters; a fixed "
                                 "α does not apply")
         at_k = request if k == request.k else replace(request, k=k)
-        return _fit(at_k, mesh, method, time.perf_counter(), None).basis
+        return _fit(at_k, mesh, method, time.perf_counter(), progress).basis
     if alpha is None and request.searches_alpha:
         raise ShapeRepError("solve() needs a fixed α; use execute() to search for it")
     stiffness, mass = operator_at(request, mesh)(alpha)

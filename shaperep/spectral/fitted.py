@@ -15,11 +15,7 @@ from shaperep.method import FitContext, Fitted
 from shaperep.spectral.basis import Eigenbasis
 from shaperep.spectral.eigen import relative_residuals, solve_eigenbasis
 from shaperep.spectral.fragments import fragment_basis
-from shaperep.spectral.tuning import Family, exact_score, tune
-
-
-def _sym(matrix: np.ndarray) -> np.ndarray:
-    return 0.5 * (matrix + matrix.T)
+from shaperep.spectral.tuning import Family, symmetric, tune
 
 
 def objective_for(projection: str, measure: str) -> str:
@@ -71,9 +67,7 @@ def fit_family(context: FitContext, family: Family, theta0: np.ndarray,
             "names": list(family.names), "exact_solves": result.n_solves,
             "reduced_evaluations": result.evaluations,
             "start_score": float(result.history[0]["at_k"]),
-            "fitted_score": float(exact_score(family, result.theta,
-                                              result.basis.eigenvectors[:, :k],
-                                              np.asarray(context.mesh.vertices), objective))}
+            "fitted_score": float(result.value)}  # band 0: the exact score at k
     return Fitted(result.basis.prefix(k), family.n_params, info)
 
 
@@ -112,7 +106,7 @@ def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
     # values, ≥ the LBO's) and their true residuals as eigenpairs of the LBO
     stiffness, mass = cotan_stiffness(mesh), sp.diags(fb.areas).tocsr()
     q = fb.orthonormal
-    ritz, rotation = scipy.linalg.eigh(_sym(q.T @ (stiffness @ q)))
+    ritz, rotation = scipy.linalg.eigh(symmetric(q.T @ (stiffness @ q)))
     phi = q @ rotation
     residual = float(relative_residuals(stiffness, mass, ritz, phi).max())
     basis = Eigenbasis(ritz, phi, mass, residual, "fragments")

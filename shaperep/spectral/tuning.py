@@ -183,7 +183,8 @@ def exact_score(family: Family, theta: np.ndarray, phi: np.ndarray, x: np.ndarra
     raise ShapeRepError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
 
 
-def _sym(g: np.ndarray) -> np.ndarray:
+def symmetric(g: np.ndarray) -> np.ndarray:
+    """(G + Gᵀ)/2: the symmetric part (Gram matrices symmetric to round-off)."""
     return 0.5 * (g + g.T)
 
 
@@ -216,11 +217,11 @@ class ReducedScore:
         self.uar = self.u.T @ (a[:, None] * r)
         self.uau = self._gram(a)
         self.uax = self.u.T @ (a[:, None] * self.x)
-        self.su = _sym(self.u.T @ (family.stiffness @ self.u))
+        self.su = symmetric(self.u.T @ (family.stiffness @ self.u))
         self.evaluations = 0
 
     def _gram(self, d: np.ndarray) -> np.ndarray:
-        return _sym(self.u.T @ (d[:, None] * self.u))
+        return symmetric(self.u.T @ (d[:, None] * self.u))
 
     def __call__(self, theta: np.ndarray) -> tuple[float, np.ndarray]:
         """(score, gradient (q,)) of the reduced problem at θ, averaged over the band."""
@@ -255,7 +256,7 @@ class ReducedScore:
             phi, out = lift[:, :k], lift[:, k:]
             if fam.fields.shape[1]:
                 g_mass -= ((out @ (e * lam[None, :k])) * phi).sum(axis=1)
-                g_mass -= 0.5 * ((phi @ _sym(h[:k])) * phi).sum(axis=1)
+                g_mass -= 0.5 * ((phi @ symmetric(h[:k])) * phi).sum(axis=1)
             if has_v:
                 g_stiff += ((out @ e) * phi).sum(axis=1)
         count = len(self.ks)
