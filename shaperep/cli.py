@@ -137,6 +137,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--golden", default=None,
                    help="check-paper/update-paper: the golden paper comparison (default: "
                         "tests/golden/paper_comparison.csv)")
+    p.add_argument("--subset", action="store_true",
+                   help="check-paper: compare only the golden rows of the (mesh, method) pairs "
+                        "the table has (a config that runs fewer methods, e.g. "
+                        "config/paper.yaml); the skipped pairs are listed")
     return parser
 
 
@@ -288,7 +292,7 @@ def cmd_invariance(args: argparse.Namespace) -> None:
 def cmd_regression(args: argparse.Namespace) -> int:
     from shaperep.harness import regression
 
-    return regression.run(args.action, args.table, args.rtol, args.golden)
+    return regression.run(args.action, args.table, args.rtol, args.golden, args.subset)
 
 
 COMMANDS = {"methods": cmd_methods, "meshes": cmd_meshes, "info": cmd_info, "mse": cmd_mse,

@@ -75,3 +75,21 @@ def test_golden_k_ends_a_degenerate_cluster():
     assert regression.gap_below(lam, 3) == 1
     assert regression.gap_below(lam, 4) == 4
     assert regression.gap_below(lam, 6) == 5
+
+
+def test_check_paper_subset_compares_only_the_pairs_run(tmp_path, capsys):
+    """A run of fewer methods (config/paper.yaml) passes with --subset only, and a moved or
+    missing row of a pair it ran still fails."""
+    golden = pd.read_csv(regression.PAPER_GOLDEN)
+    part = golden[golden["method"] != "curvedness"]
+    table = tmp_path / "paper_comparison.csv"
+    part.to_csv(table, index=False)
+    assert regression.check_paper(table) == 1                      # curvedness rows missing
+    assert regression.check_paper(table, subset=True) == 0
+    assert "horse/curvedness" in capsys.readouterr().out
+    moved = part.copy()
+    moved.loc[moved.index[0], "ours"] *= 1 + 1e-5
+    moved.to_csv(table, index=False)
+    assert regression.check_paper(table, subset=True) == 1
+    part.iloc[1:].to_csv(table, index=False)                        # one row of a run pair lost
+    assert regression.check_paper(table, subset=True) == 1

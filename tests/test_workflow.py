@@ -26,7 +26,7 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from shaperep import registry
-from shaperep.harness.plan import PlanError, WorkflowPlan
+from shaperep.harness.plan import PRIORITY_MESH, PlanError, WorkflowPlan
 from shaperep.harness.sensitivity import sensitivity_plan
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -71,12 +71,40 @@ def run(args: list[str], cwd: Path, timeout: float = 300) -> subprocess.Complete
                           text=True, timeout=timeout)
 
 
-@pytest.mark.parametrize("name", ["config.yaml", "demo.yaml"])
+@pytest.mark.parametrize("name", ["config.yaml", "paper.yaml", "demo.yaml"])
 def test_shipped_configs_are_valid_and_plan(name):
     config = load(name)
     validate(config, str(SCHEMA))
     plan = WorkflowPlan(config)
     assert plan.searched()
+
+
+def test_the_paper_config_is_the_full_config_restricted_to_the_paper():
+    """config/paper.yaml (the timed reproduction) runs exactly the metrics the paper prints a
+    number for, on the same meshes, k, conventions, numbers and gallop as config/config.yaml —
+    so its rows are the full config's rows of those methods (check-paper --subset)."""
+    paper, full = load("paper.yaml"), load("config.yaml")
+    assert set(paper["methods"]) == {row["method"] for row in paper["paper"]}  # printed ones
+    for key, entry in paper["methods"].items():
+        assert entry == full["methods"][key]
+    for key in ("conventions", "eps", "meshes", "paper", "alpha_search", "measures",
+                "projections", "mse_vs_k"):
+        assert paper[key] == full[key], key
+    assert {k: v for k, v in paper["gallop"].items() if k != "methods"} == \
+        {k: v for k, v in full["gallop"].items() if k != "methods"}
+    assert sorted(paper["figures"]) == [f"fig{i}" for i in range(1, 8)]  # + fig8: the gallop
+
+
+def test_solver_jobs_are_prioritised_by_expected_work():
+    """The scheduler starts the longest jobs first: meshes, then α searches and fits by
+    n·k·solves (centaur before armadillo before horse), then single solves."""
+    plan = WorkflowPlan(load("config.yaml"))
+    searches = {m: plan.priority(m, "interpolated") for m in ("horse", "armadillo", "centaur")}
+    assert searches["centaur"] > searches["armadillo"] > searches["horse"]
+    assert plan.priority("horse", "lbo") < searches["horse"]
+    assert plan.priority("centaur", "tuned-conformal") > searches["centaur"]
+    assert max(plan.priority(m, meth) for m in plan.meshes for meth in plan.methods) < \
+        PRIORITY_MESH
 
 
 @pytest.mark.parametrize(("change", "fragment"), [

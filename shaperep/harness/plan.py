@@ -19,10 +19,20 @@ from typing import Any
 
 from shaperep import registry
 from shaperep.errors import ShapeRepError
+from shaperep.geometry import catalog
 from shaperep.harness.collections import expand
 from shaperep.harness.request import RunRequest
 from shaperep.harness.sensitivity import sensitivity_plan
 from shaperep.method import fallback_colour
+
+PRIORITY_MESH = 1000
+"""Priority of the mesh jobs: cheap, and every other job waits for one."""
+SOLVES_SEARCH = 8
+"""Exact solves of an α search, for its priority (:data:`shaperep.spectral.alpha.MAX_REFINE`
++ 5 at most)."""
+SOLVES_FIT = 30
+"""Solve-equivalents of a fitted method's fit, for its priority (an order of magnitude:
+tuned-conformal on the centaur took ≈ 70 basis solves' time in the paper run)."""
 
 
 class PlanError(ShapeRepError):
@@ -130,6 +140,20 @@ class WorkflowPlan:
         """(mesh, method) pairs with an α search, in config order."""
         return [(m, meth) for m in self.meshes for meth in self.methods
                 if self.request(m, meth).searches_alpha]
+
+    def priority(self, mesh: str, method: str, alpha: Any = "config") -> float:
+        """Scheduling priority of the job solving (mesh, method): its expected work in units of
+        10⁶ vertex·pairs (n·k per exact solve, :data:`SOLVES_SEARCH` solves for an α search,
+        :data:`SOLVES_FIT` for a fitted method), so the longest jobs start first and both cores
+        stay busy to the end. n: the registry's vertex count, else 10·k. Below
+        :data:`PRIORITY_MESH`, the mesh jobs' priority (they unblock everything)."""
+        request = self.request(mesh, method, alpha)
+        entry = catalog.registry().get(request.mesh)
+        n = entry.vertices if entry is not None else 10 * request.k
+        plugin = registry.get(request.method)
+        solves = SOLVES_FIT if plugin.fitted else SOLVES_SEARCH if request.searches_alpha \
+            else 1
+        return min(solves * n * request.k / 1e6, PRIORITY_MESH - 1)
 
     def k_of(self, mesh: str) -> int:
         return int(self.all_meshes[mesh]["k"])

@@ -6,6 +6,8 @@ Usage (documented in docs/reproduction.md)::
     shaperep regression update tests/golden/fast.csv     # regenerate after an intended change
     shaperep regression check-paper results/tables/paper_comparison.csv
                                         # a workflow run against tests/golden/paper_comparison.csv
+    shaperep regression check-paper --subset results/tables/paper_comparison.csv
+                                        # a run of config/paper.yaml (fewer methods)
     shaperep regression update-paper results/tables/paper_comparison.csv
 
 A case is (mesh, method, parameters, k): every method shipped in ``methods/`` at its declared
@@ -148,11 +150,11 @@ def format_diff(diff: pd.DataFrame, key_columns: list[str] | None = None,
 
 
 def run(action: str, table: str | Path, rtol: float = DEFAULT_RTOL,
-        golden: str | Path | None = None) -> int:
+        golden: str | Path | None = None, subset: bool = False) -> int:
     """``shaperep regression ACTION TABLE``: 0 when the table matches, 1 when rows moved."""
     table, golden = Path(table), Path(golden) if golden else PAPER_GOLDEN
     if action == "check-paper":
-        return check_paper(table, golden, rtol)
+        return check_paper(table, golden, rtol, subset)
     if action == "update-paper":
         return update_paper(table, golden)
     actual = compute_table()
@@ -176,9 +178,22 @@ def write_csv_exact(frame: pd.DataFrame, target: Path) -> None:
     frame.to_csv(target, index=False, float_format="%.12g")
 
 
-def check_paper(table: Path, golden: Path = PAPER_GOLDEN, rtol: float = DEFAULT_RTOL) -> int:
-    """Compare a workflow's paper_comparison.csv (column ``ours``) with the golden one."""
+def check_paper(table: Path, golden: Path = PAPER_GOLDEN, rtol: float = DEFAULT_RTOL,
+                subset: bool = False) -> int:
+    """Compare a workflow's paper_comparison.csv (column ``ours``) with the golden one.
+
+    ``subset``: only the golden rows of the (mesh, method) pairs the table has (a config that
+    runs fewer methods); every row of those pairs must still be there and match."""
     expected, actual = pd.read_csv(golden), pd.read_csv(table)
+    if subset:
+        pairs = ["mesh", "method"]
+        ran = expected[pairs].apply(tuple, axis=1).isin(set(actual[pairs].apply(tuple, axis=1)))
+        skipped = sorted(set(expected.loc[~ran, pairs].apply(tuple, axis=1)))
+        if skipped:
+            print(f"not in this run, skipped: {len(skipped)} (mesh, method) pairs, "
+                  f"{int((~ran).sum())} golden rows: "
+                  + ", ".join(f"{mesh}/{method}" for mesh, method in skipped))
+        expected = expected[ran]
     diff = compare(expected, actual, rtol, 0.0, PAPER_KEY_COLUMNS, PAPER_VALUE_COLUMNS)
     if diff.empty:
         print(f"{len(actual)} rows of {table} match {golden} within rtol {rtol:g}")

@@ -12,9 +12,10 @@ exact solves):
 
 1. exact solves at α ∈ :data:`ANCHORS` = {0, ¼, ½, ¾, 1} (stage ``grid``): an exact bracket;
 2. approximate samples (stage ``approx``, :class:`~shaperep.spectral.reduced.ReducedModel`:
-   Rayleigh–Ritz in the span of the two exact bases around each α) on a 21-point grid over
-   [0, 1] (for the curve) and an 11-point grid inside the bracket, then Brent on that
-   approximation;
+   Rayleigh–Ritz in the span of the two exact bases around each α) on an 11-point grid inside
+   the bracket, then Brent on that approximation — only there: an approximate sample costs a
+   SYRK of n·p² (p ≈ 2.2k) and its subspace a QR, which outside the bracket would only draw
+   the curve the exact anchors already show;
 3. an exact solve at the approximate minimiser (stage ``refine``), a local approximate curve
    on ±:data:`LOCAL` around it, and a move to its minimiser while that moves by more than
    xtol/2 (at most :data:`MAX_REFINE` times).
@@ -40,6 +41,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse as sp
 
 from shaperep.geometry.mesh import Mesh
@@ -53,7 +55,6 @@ Solve = Callable[[sp.spmatrix, sp.spmatrix, int], Eigenbasis]
 DEFAULT_XTOL = 5e-3
 EXACT_GRID = 6
 ANCHORS = (0.0, 0.25, 0.5, 0.75, 1.0)
-APPROX_GRID = 21
 BRACKET_GRID = 11
 LOCAL = 0.02
 LOCAL_STEP = 0.005
@@ -186,7 +187,13 @@ class _SubspaceSearch:
 
     def model(self, anchors: tuple[float, ...]) -> ReducedModel:
         if anchors not in self.models:
-            u, _ = np.linalg.qr(np.hstack([self.exact[a][0].eigenvectors for a in anchors]))
+            blocks = [self.exact[a][0].eigenvectors for a in anchors]
+            stacked = np.empty((self.mesh.n_vertices, sum(b.shape[1] for b in blocks)),
+                               order="F")  # LAPACK's layout: no copy inside the QR
+            np.concatenate(blocks, axis=1, out=stacked)
+            # scipy's economic QR in place: half the time of numpy's on n × 2.2k
+            u, _ = scipy.linalg.qr(stacked, mode="economic", overwrite_a=True,
+                                   check_finite=False)
             if len(self.models) >= 3:
                 self.models.pop(next(iter(self.models)))
             self.models[anchors] = ReducedModel(self.mesh, u, self.k, self.projection,
@@ -227,10 +234,8 @@ class _SubspaceSearch:
         best = min(ANCHORS, key=lambda a: self.exact[a][1])
         i = ANCHORS.index(best)
         low, high = ANCHORS[max(i - 1, 0)], ANCHORS[min(i + 1, len(ANCHORS) - 1)]
-        # 2. the whole curve approximately (for the figure), finer inside the bracket, then
-        #    Brent on the approximation
-        for a in np.linspace(0.0, 1.0, APPROX_GRID):
-            self.evaluate_approx(a)
+        # 2. the curve approximately inside the bracket (where it places the next solves;
+        #    outside it the exact anchors draw the curve), then Brent on the approximation
         grid = np.linspace(low, high, BRACKET_GRID)
         values = [self.evaluate_approx(a) for a in grid]
         j = int(np.argmin(values))

@@ -39,7 +39,7 @@ from threadpoolctl import threadpool_limits
 
 from shaperep.errors import NumericalError, ShapeRepError
 from shaperep.spectral.arpack import solve_arpack, solve_dense
-from shaperep.spectral.basis import Eigenbasis
+from shaperep.spectral.basis import Eigenbasis, diagonal_of
 from shaperep.spectral.sliced import solve_sliced
 
 DENSE_LIMIT = 600
@@ -80,6 +80,14 @@ def check_solver(name: str | None) -> str:
     return name
 
 
+def times_mass(mass, x: np.ndarray) -> np.ndarray:
+    """M x for x (n, k): a diagonal M (the lumped masses) as a row scaling — the same
+    products as the sparse one, bit for bit (one term per row), and several times faster for
+    hundreds of columns."""
+    diag = diagonal_of(mass)
+    return diag[:, None] * x if diag is not None else mass @ x
+
+
 def relative_residuals(stiffness, mass, eigenvalues, eigenvectors) -> np.ndarray:
     """Per-pair relative residual ‖Sφ − λMφ‖ / ‖Sφ‖, shape (k,).
 
@@ -87,7 +95,7 @@ def relative_residuals(stiffness, mass, eigenvalues, eigenvectors) -> np.ndarray
     value reported is ‖Sφ − λMφ‖ / (‖S‖₁ ‖φ‖), the normwise backward error.
     """
     s_phi = stiffness @ eigenvectors
-    r = s_phi - (mass @ eigenvectors) * eigenvalues
+    r = s_phi - times_mass(mass, eigenvectors) * eigenvalues
     r_norm = np.linalg.norm(r, axis=0)
     s_norm = np.linalg.norm(s_phi, axis=0)
     scale = spla.norm(stiffness, 1) * np.linalg.norm(eigenvectors, axis=0)
@@ -95,13 +103,29 @@ def relative_residuals(stiffness, mass, eigenvalues, eigenvectors) -> np.ndarray
     return np.where(null, r_norm / scale, r_norm / np.maximum(s_norm, 1e-300))
 
 
+def largest_entry_signs(phi: np.ndarray) -> np.ndarray:
+    """Sign (k,) of each column's entry of largest magnitude — the first such, as
+    ``np.argmax(|φ|, axis=0)`` picks — or 0 for a zero column. From the column maxima and
+    minima (reductions along the rows: ~10× faster than an argmax over axis 0 of an (n, k)
+    C-ordered array); an exact tie |max| = |min| falls back to the argmax."""
+    high, low = phi.max(axis=0), phi.min(axis=0)
+    signs = np.where(high > -low, 1.0, np.where(high < -low, -1.0, 0.0))
+    ties = np.flatnonzero((high == -low) & (high != 0))
+    if ties.size:
+        rows = np.argmax(np.abs(phi[:, ties]), axis=0)
+        signs[ties] = np.sign(phi[rows, ties])
+    return signs
+
+
 def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
              seconds: float) -> Eigenbasis:
     """Sort, M-orthonormalise if needed, fix signs, check and wrap raw eigenpairs."""
     order = np.argsort(eigenvalues, kind="stable")
     lam = np.asarray(eigenvalues, dtype=np.float64)[order]
-    phi = np.asarray(eigenvectors, dtype=np.float64)[:, order]
-    gram = phi.T @ (mass @ phi)
+    phi = np.asarray(eigenvectors, dtype=np.float64)
+    if np.any(order != np.arange(len(order))):  # (a copy of n × k only when needed)
+        phi = phi[:, order]
+    gram = phi.T @ times_mass(mass, phi)
     deviation = np.abs(gram - np.eye(len(lam))).max()
     if deviation > 1e-12:
         try:
@@ -109,14 +133,13 @@ def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
         except np.linalg.LinAlgError:
             raise NumericalError("eigenvectors are linearly dependent in the mass inner product "
                                  "(solver failure)") from None
-        phi = scipy.linalg.solve_triangular(chol, phi.T, lower=True).T
-        gram = phi.T @ (mass @ phi)
+        phi = scipy.linalg.solve_triangular(chol, phi.T, lower=True, check_finite=False).T
+        gram = phi.T @ times_mass(mass, phi)
         deviation = np.abs(gram - np.eye(len(lam))).max()
     if deviation > ORTHONORMALITY_TOL:
         raise NumericalError(f"eigenvectors are not M-orthonormal (max |ΦᵀMΦ − I| = "
                              f"{deviation:.1e}); the mass matrix may be ill-conditioned")
-    rows = np.argmax(np.abs(phi), axis=0)
-    signs = np.sign(phi[rows, np.arange(phi.shape[1])])
+    signs = largest_entry_signs(phi)
     phi = phi * np.where(signs == 0, 1.0, signs)
     residual = float(relative_residuals(stiffness, mass, lam, phi).max())
     if not np.isfinite(residual) or residual > RESIDUAL_TOL:

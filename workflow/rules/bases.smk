@@ -11,6 +11,7 @@ rule basis:
         "results/logs/bases/{mesh}/{method}_{tag}.log",
     benchmark:
         "results/benchmarks/bases/{mesh}/{method}_{tag}.tsv"
+    priority: basis_priority
     conda:
         "../envs/shaperep.yaml"
     threads: 1

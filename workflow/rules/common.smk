@@ -5,7 +5,7 @@
 import sys
 
 from shaperep.errors import ShapeRepError
-from shaperep.harness.plan import WorkflowPlan
+from shaperep.harness.plan import PRIORITY_MESH, WorkflowPlan
 
 try:
     PLAN = WorkflowPlan(config)
@@ -46,6 +46,15 @@ def basis_request(wildcards):
     return PLAN.request(
         wildcards.mesh, wildcards.method, tag_alpha(wildcards.tag)
     ).to_dict()
+
+
+def basis_priority(wildcards):
+    """Longest jobs first (PLAN.priority: expected work of the solve or fit)."""
+    return PLAN.priority(wildcards.mesh, wildcards.method, tag_alpha(wildcards.tag))
+
+
+def search_priority(wildcards):
+    return PLAN.priority(wildcards.mesh, wildcards.method)
 
 
 def configured_request(wildcards):

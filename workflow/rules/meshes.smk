@@ -6,6 +6,7 @@ rule mesh:
         "results/meshes/{mesh}.npz",
     log:
         "results/logs/meshes/{mesh}.log",
+    priority: PRIORITY_MESH
     conda:
         "../envs/shaperep.yaml"
     threads: 1

@@ -13,7 +13,7 @@ rule alpha_search:
         "results/logs/alpha/{mesh}/{method}.log",
     benchmark:
         "results/benchmarks/alpha/{mesh}/{method}.tsv"
-    priority: 10
+    priority: search_priority
     conda:
         "../envs/shaperep.yaml"
     threads: 1

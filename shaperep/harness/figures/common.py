@@ -53,8 +53,11 @@ def draw_mesh(ax, vertices: np.ndarray, faces: np.ndarray, values: np.ndarray,
     face_values = values[faces[:, 0]] if categorical else values[faces].mean(axis=1)
     rgba = plt.get_cmap(cmap or CMAP)(norm(face_values))
     rgba[:, :3] *= shade[:, None]
+    # rasterized: in the PDF the surface is one image at the saver's dpi instead of m vector
+    # polygons (tens of thousands: most of a figure's time and size); axes, text and curves
+    # stay vector. The PNG is the same either way.
     ax.add_collection3d(Poly3DCollection(tri, facecolors=rgba, edgecolors="none",
-                                         linewidths=0))
+                                         linewidths=0, rasterized=True))
     lo, hi = vertices.min(axis=0), vertices.max(axis=0)
     centre, half = (lo + hi) / 2, (hi - lo).max() / 2
     for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
