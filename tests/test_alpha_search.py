@@ -127,3 +127,16 @@ def test_reduced_model_with_alpha_dependent_stiffness(sphere4):
     model = ReducedModel(sphere4, np.linalg.qr(basis.eigenvectors)[0], k, "metric", "area")
     value = model.error(sp.csr_matrix(mass).diagonal(), sp.csr_matrix(stiffness))
     assert value == pytest.approx(Projector(sphere4, basis).error(k, "area"), rel=1e-8)
+
+
+def test_reduced_gram_by_syrk_equals_the_dense_product(sphere4):
+    """Uᵀ diag(d) U from one SYRK (both triangles filled) equals the dense product to round-off,
+    and its upper triangle is what eigh reads."""
+    rng = np.random.default_rng(2)
+    u = np.linalg.qr(rng.standard_normal((sphere4.n_vertices, 12)))[0]
+    model = ReducedModel(sphere4, u, 5, "metric", "area")
+    d = rng.random(sphere4.n_vertices) + 0.5
+    dense = u.T @ (d[:, None] * u)
+    np.testing.assert_allclose(model._gram(d), dense, rtol=0, atol=1e-13 * np.abs(dense).max())
+    np.testing.assert_allclose(np.triu(model._gram_upper(d)), np.triu(dense), rtol=0,
+                               atol=1e-13 * np.abs(dense).max())

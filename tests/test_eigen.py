@@ -115,3 +115,25 @@ def test_non_finite_operator_is_refused():
     stiffness = sp.diags([1.0, np.inf, 2.0]).tocsr()
     with pytest.raises(NumericalError, match="non-finite"):
         eigen.solve_eigenbasis(stiffness, sp.identity(3, format="csr"), 2)
+
+
+def test_largest_entry_signs_match_the_argmax_rule_including_ties():
+    """The fast sign rule is exactly sign(φ[argmax |φ|, j]) (first occurrence on ties, 0 for a
+    zero column), on small integer matrices where ties and zero columns are frequent."""
+    rng = np.random.default_rng(0)
+    for _ in range(500):
+        phi = rng.integers(-3, 4, size=(int(rng.integers(1, 9)), int(rng.integers(1, 6))))
+        phi = phi.astype(float)
+        rows = np.argmax(np.abs(phi), axis=0)
+        expected = np.sign(phi[rows, np.arange(phi.shape[1])])
+        np.testing.assert_array_equal(eigen.largest_entry_signs(phi), expected)
+
+
+def test_times_mass_of_a_diagonal_mass_equals_the_sparse_product_bitwise():
+    rng = np.random.default_rng(1)
+    x = rng.standard_normal((50, 7))
+    diagonal = sp.diags(rng.random(50) + 0.1).tocsr()
+    np.testing.assert_array_equal(eigen.times_mass(diagonal, x), diagonal @ x)
+    full = diagonal + sp.eye(50, k=1) * 0.01
+    full = (full + full.T).tocsr()
+    np.testing.assert_array_equal(eigen.times_mass(full, x), full @ x)
