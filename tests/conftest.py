@@ -44,6 +44,18 @@ def barbell() -> Mesh:
 
 
 @pytest.fixture(scope="session")
+def demo_run(tmp_path_factory) -> Path:
+    """One uninterrupted run of config/demo.yaml in a copy of the repository (≈ 2 min), shared
+    read-only by tests/test_workflow.py and tests/test_interrupt.py (tests/demo_runs.py)."""
+    from demo_runs import complete_demo, copy_repo, require_workflow
+
+    require_workflow()
+    cwd = copy_repo(tmp_path_factory.mktemp("demo-run"))
+    complete_demo(cwd)
+    return cwd
+
+
+@pytest.fixture(scope="session")
 def mirror() -> Path:
     """The local mesh mirror; tests needing it are skipped when it is absent."""
     path = Path(os.environ.get("SHAPEREP_MESH_DIR", DEFAULT_MIRROR))

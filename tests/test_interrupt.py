@@ -1,7 +1,8 @@
 """Interrupted and repeated demo runs: atomic outputs, --rerun-incomplete, determinism, finiteness.
 
 Each run happens in a temporary copy of the repository (tracked and untracked-but-not-ignored
-files, without results/). One run goes through uninterrupted; a second is stopped with SIGTERM
+files, without results/). One run goes through uninterrupted (the session's shared ``demo_run``,
+also read by tests/test_workflow.py); a second is stopped with SIGTERM
 to its process group a few seconds into its jobs, rerun with ``--rerun-incomplete`` and must
 give the same tables.
 
@@ -14,84 +15,32 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import REPO
+from demo_runs import RUN_TIMEOUT, complete_demo, copy_repo, require_workflow, start_demo
 
 pytestmark = pytest.mark.slow
 
 TIMING_COLUMNS = {"seconds"}
-DEMO = ["--cores", "2", "--configfile", "config/demo.yaml"]
-RUN_TIMEOUT = 900
-
-
-def _requirements() -> None:
-    if not (REPO / "Snakefile").is_file() or not (REPO / "config" / "demo.yaml").is_file():
-        pytest.skip("no Snakefile or config/demo.yaml: the workflow is not in this checkout")
-    if shutil.which("git") is None:
-        pytest.skip("git is needed to list the repository's files")
-
-
-def _copy_repo(target: Path) -> Path:
-    listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others",
-                             "--exclude-standard"], cwd=REPO, capture_output=True, check=True)
-    for name in listed.stdout.decode().split("\0"):
-        if not name or name.startswith(("results/", ".snakemake/")):
-            continue
-        source = REPO / name
-        if source.is_file():
-            (target / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(source, target / name)
-    return target
-
-
-def _default_sigint() -> None:
-    # a shell starts background jobs with SIGINT ignored and children inherit it; Snakemake
-    # stops its jobs with SIGINT, so a run under `pytest &` could not be stopped
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
-def _snakemake(cwd: Path, *extra: str, **kwargs) -> subprocess.Popen:
-    env = {**os.environ, "PYTHONPATH": str(cwd)}
-    return subprocess.Popen([sys.executable, "-m", "snakemake", *DEMO, *extra], cwd=cwd,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=env, start_new_session=True, preexec_fn=_default_sigint,
-                            **kwargs)
-
-
-def _complete(cwd: Path, *extra: str) -> str:
-    proc = _snakemake(cwd, *extra)
-    try:
-        out, _ = proc.communicate(timeout=RUN_TIMEOUT)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        raise
-    assert proc.returncode == 0, f"demo run failed in {cwd}:\n{out[-3000:]}"
-    return out
 
 
 @pytest.fixture(scope="module")
-def uninterrupted(tmp_path_factory) -> Path:
-    _requirements()
-    cwd = _copy_repo(tmp_path_factory.mktemp("demo-a"))
-    _complete(cwd)
-    return cwd
+def uninterrupted(demo_run) -> Path:
+    return demo_run
 
 
 @pytest.fixture(scope="module")
 def interrupted(tmp_path_factory) -> tuple[Path, str]:
     """A run stopped (SIGTERM to the process group) once a few jobs have finished, then rerun."""
-    _requirements()
-    cwd = _copy_repo(tmp_path_factory.mktemp("demo-b"))
-    proc = _snakemake(cwd)
+    require_workflow()
+    cwd = copy_repo(tmp_path_factory.mktemp("demo-b"))
+    proc = start_demo(cwd)
     log: list[str] = []
     deadline = time.monotonic() + RUN_TIMEOUT
     assert proc.stdout is not None
@@ -114,7 +63,7 @@ def interrupted(tmp_path_factory) -> tuple[Path, str]:
     # no half-written file under a final name: atomic writes leave only complete outputs or none
     leftovers = [p for p in (cwd / "results").rglob(".*") if p.is_file()]
     assert not leftovers or all(p.name.startswith(".snakemake") for p in leftovers), leftovers
-    _complete(cwd, "--rerun-incomplete")
+    complete_demo(cwd, "--rerun-incomplete")
     return cwd, first
 
 

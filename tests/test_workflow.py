@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from demo_runs import copy_run
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
@@ -234,10 +235,8 @@ def test_paper_reproduction_plans(tmp_path):
 
 
 @pytest.mark.slow
-def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
-    workdir = workflow_copy(tmp_path)
-    result = run(["--cores", "2", "--configfile", "config/demo.yaml"], workdir)
-    assert result.returncode == 0, result.stderr[-3000:]
+def test_demo_dag_runs_and_is_then_up_to_date(demo_run, tmp_path):
+    workdir = demo_run  # the session's demo run (tests/demo_runs.py): read only, until below
     tables = workdir / "results" / "tables"
     mse = pd.read_csv(tables / "mse.csv")
     assert set(mse["method"]) == set(load("demo.yaml")["methods"])
@@ -296,6 +295,9 @@ def test_demo_dag_runs_and_is_then_up_to_date(tmp_path):
     assert (rigid.loc[fitted, "score_change"] < 0.15).all()  # refitted: tests/test_invariance.py
     assert_drawn(figures / "invariance.png")
     assert (workdir / "results" / "interactive" / "barbell.html").stat().st_size > 1e6
+    # what adds files works on a copy of the run (times and Snakemake's metadata kept)
+    workdir = copy_run(demo_run, tmp_path / "run")
+    tables = workdir / "results" / "tables"
     sweep = run(["sensitivity", "--cores", "2", "--configfile", "config/demo.yaml"], workdir)
     assert sweep.returncode == 0, sweep.stderr[-3000:]
     sens = pd.read_csv(tables / "sensitivity.csv")
