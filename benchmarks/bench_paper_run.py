@@ -104,7 +104,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if "SHAPEREP_MESH_DIR" not in os.environ and not os.environ.get("SHAPEREP_ALLOW_DOWNLOAD"):
         parser.error("set SHAPEREP_MESH_DIR (a mesh mirror) or SHAPEREP_ALLOW_DOWNLOAD=1")
-    os.environ["SHAPEREP_MESH_DIR"] = str(Path(os.environ.get("SHAPEREP_MESH_DIR", ".")).resolve())
+    if "SHAPEREP_MESH_DIR" in os.environ:  # relative to here; the run is in the clone
+        os.environ["SHAPEREP_MESH_DIR"] = str(Path(os.environ["SHAPEREP_MESH_DIR"]).resolve())
 
     tmp = Path(tempfile.mkdtemp(prefix="paper-run-"))
     clone = tmp / "shaperep"

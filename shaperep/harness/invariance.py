@@ -27,7 +27,8 @@ import numpy as np
 
 from shaperep import registry
 from shaperep.geometry.mesh import Mesh
-from shaperep.method import FitContext, Method
+from shaperep.harness.run import fit_method
+from shaperep.method import Method
 from shaperep.spectral.eigen import solve_eigenbasis
 from shaperep.spectral.projection import Projector
 
@@ -97,10 +98,9 @@ def invariance_rows(mesh: Mesh, method: str, params: Mapping[str, Any], k: int,
 
     def solve(m: Mesh):
         if plugin.fitted:  # refitted on every transformed mesh: the fit is part of the basis
-            context = FitContext(m, k, params, "area-optimal", "area",
-                                 lambda s, ms, kk: solve_eigenbasis(s, ms, kk, solver, threads),
-                                 lambda text: None)
-            return plugin.fit(context).basis
+            fitted, _ = fit_method(plugin, m, k, params, "area-optimal", "area", solver,
+                                   threads)
+            return fitted.basis
         return solve_eigenbasis(*plugin.build(m, **params), k, solver, threads)
 
     reference = solve(mesh)

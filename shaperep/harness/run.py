@@ -6,7 +6,7 @@ go through :func:`execute` (or its parts, :func:`load` and :func:`solve`).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -103,27 +103,39 @@ class RunResult:
                           conventions=r.conventions, mesh_label=r.mesh_label or None)
 
 
-def _fit(request: RunRequest, mesh: Mesh, method, start: float, progress) -> RunResult:
-    """A method that fits its basis to the shape: one fit per run (its solves, its info)."""
+def fit_method(method, mesh: Mesh, k: int, params: Mapping[str, Any], projection: str,
+               measure: str, solver: str | None = None, threads: int | None = None,
+               progress: Callable[[str], None] | None = None) -> tuple[Any, int]:
+    """Fit a method with a ``fit`` (:attr:`shaperep.method.Method.fit`) to ``mesh`` at k for
+    the score (projection, measure): its :class:`~shaperep.method.Fitted` and the number of
+    exact solves the fit made. The fitted basis must be (n, k)."""
     from shaperep.method import FitContext
 
     calls = []
 
-    def solve_at(stiffness, mass, k):
-        calls.append(k)
-        return solve_eigenbasis(stiffness, mass, k, request.solver, request.threads)
+    def solve_at(stiffness, mass, count):
+        calls.append(count)
+        return solve_eigenbasis(stiffness, mass, count, solver, threads)
 
-    context = FitContext(mesh, request.k, request.params_at(), request.projection,
-                         request.measure, solve_at, progress or (lambda text: None))
+    context = FitContext(mesh, k, params, projection, measure, solve_at,
+                         progress or (lambda text: None))
     fitted = method.fit(context)
+    if fitted.basis.k != k or fitted.basis.n != mesh.n_vertices:
+        raise ShapeRepError(f"method {method.name!r} returned a basis of shape "
+                            f"{fitted.basis.eigenvectors.shape}, not ({mesh.n_vertices}, {k})")
+    return fitted, len(calls)
+
+
+def _fit(request: RunRequest, mesh: Mesh, method, start: float, progress) -> RunResult:
+    """A method that fits its basis to the shape: one fit per run (its solves, its info)."""
+    fitted, n_solves = fit_method(method, mesh, request.k, request.params_at(),
+                                  request.projection, request.measure, request.solver,
+                                  request.threads, progress)
     seconds = time.perf_counter() - start
     fitted_alpha = fitted.info.get("alpha") if method.has_alpha else None
     basis = replace(fitted.basis, seconds=seconds).with_info(
         **_provenance(request, mesh, fitted_alpha), n_params=int(fitted.n_params),
-        fit=dict(fitted.info), fit_solves=len(calls), alpha_search_seconds=seconds)
-    if basis.k != request.k or basis.n != mesh.n_vertices:
-        raise ShapeRepError(f"method {request.method!r} returned a basis of shape "
-                            f"{basis.eigenvectors.shape}, not ({mesh.n_vertices}, {request.k})")
+        fit=dict(fitted.info), fit_solves=n_solves, alpha_search_seconds=seconds)
     return RunResult(request, mesh, basis, None, seconds)
 
 

@@ -15,7 +15,8 @@ from shaperep.method import FitContext, Fitted
 from shaperep.spectral.basis import Eigenbasis
 from shaperep.spectral.eigen import relative_residuals, solve_eigenbasis
 from shaperep.spectral.fragments import fragment_basis
-from shaperep.spectral.tuning import Family, symmetric, tune
+from shaperep.spectral.reduced import symmetric
+from shaperep.spectral.tuning import Family, tune
 
 
 def objective_for(projection: str, measure: str) -> str:
@@ -80,13 +81,14 @@ def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
     The basis is the Rayleigh–Ritz basis of the LBO in the fragment span (eigenvalues: Ritz
     values; residual: theirs as LBO eigenpairs, large — the fragments are not eigenfunctions
     of one operator); a prefix k' < k is its k' smoothest functions. n_params = 2P − 1 (α per
-    part and the k split). P is
-    capped so that every part has ≥ 50 vertices and ≥ 8 functions on average.
+    part and the k split). P is capped so that every part has ≥ 50 vertices and ≥ 8 functions
+    on average.
     """
     mesh, k = context.mesh, context.k
     n = len(mesh.vertices)
     parts = max(1, min(parts, n // 50, k // 8))  # each part: ≥ 50 vertices, ≥ 8 functions
     context.progress(f"fit: fragment basis, {parts} parts, k = {k}")
+
     def solve_part(stiffness, mass, count):
         # a part's support may be a thin or disconnected patch (several null modes): if the
         # request's engine refuses it, the reference solver (ARPACK shift-invert) does it

@@ -20,6 +20,11 @@ from shaperep.geometry.operators import voronoi_areas
 from shaperep.spectral.projection import MEASURES, PROJECTIONS, check_choice
 
 
+def symmetric(g: np.ndarray) -> np.ndarray:
+    """(G + Gᵀ)/2: the symmetric part (Gram matrices symmetric to round-off)."""
+    return 0.5 * (g + g.T)
+
+
 class ReducedModel:
     """Reconstruction error of the Rayleigh–Ritz basis in span U, in reduced coordinates.
 
@@ -66,8 +71,7 @@ class ReducedModel:
         return upper + np.triu(upper, 1).T
 
     def project(self, matrix: sp.spmatrix) -> np.ndarray:
-        g = self.u.T @ (sp.csr_matrix(matrix) @ self.u)
-        return 0.5 * (g + g.T)
+        return symmetric(self.u.T @ (sp.csr_matrix(matrix) @ self.u))
 
     def ritz(self, mass: np.ndarray | sp.spmatrix, stiffness: sp.spmatrix | None = None):
         """Ritz values (k,) and coefficients C (p, k) of (S_α, M_α) in U; mass a diagonal (n,)

@@ -56,6 +56,7 @@ from shaperep.geometry.operators import cotan_stiffness, voronoi_areas
 from shaperep.spectral.basis import Eigenbasis
 from shaperep.spectral.eigen import solve_eigenbasis
 from shaperep.spectral.partition import blas_limited, partition, partition_of_unity
+from shaperep.spectral.reduced import symmetric
 
 OBJECTIVES = ("frobenius", "area")
 
@@ -181,11 +182,6 @@ def exact_score(family: Family, theta: np.ndarray, phi: np.ndarray, x: np.ndarra
         x_hat = phi @ np.linalg.solve(phi.T @ weighted, weighted.T @ x)
         return float(family.areas @ ((x - x_hat) ** 2).sum(axis=1))
     raise ShapeRepError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
-
-
-def symmetric(g: np.ndarray) -> np.ndarray:
-    """(G + Gᵀ)/2: the symmetric part (Gram matrices symmetric to round-off)."""
-    return 0.5 * (g + g.T)
 
 
 class ReducedScore:
