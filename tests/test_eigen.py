@@ -148,3 +148,43 @@ def test_k1_is_the_mass_weighted_centroid_and_k2_is_answered(spec, method):
     assert got == pytest.approx(expected, rel=1e-10)
     two = eigen.solve_eigenbasis(stiffness, mass, 2)
     assert two.info["certificate"]["count_above"] >= 2 and two.eigenvalues[1] > 0
+
+
+# ---------------------------------------------------------------- the band-by-band check
+
+
+def _gram_deviation(mass, phi) -> float:
+    return float(np.abs(phi.T @ (mass @ phi) - np.eye(phi.shape[1])).max())
+
+
+def test_banded_check_bounds_a_far_block_inner_product(problem, baseline):
+    """A first vector contaminated by 1e-9 of the last (bands 0 and 2: no block of them is
+    formed) is caught by the residual/gap bound: the bound is ≥ the true deviation."""
+    stiffness, mass = problem
+    lam, phi = baseline.eigenvalues[:60], baseline.eigenvectors[:, :60].copy()
+    phi[:, 0] += 1e-9 * phi[:, 59]
+    _, rho = eigen._residuals(stiffness, mass, lam, phi)
+    true = _gram_deviation(mass, phi)
+    assert true >= 0.9e-9
+    bound = eigen.banded_orthonormality(mass, lam, phi, (20, 20, 20), rho)
+    assert bound is not None and true <= bound <= 1e3 * true
+
+
+def test_banded_check_falls_back_to_the_gram_matrix(problem, baseline):
+    """Beyond what the bound can vouch for (1e-7 of a far vector), finalise forms the whole
+    Gram matrix and re-orthonormalises: the basis it returns is orthonormal."""
+    stiffness, mass = problem
+    lam, phi = baseline.eigenvalues[:60], baseline.eigenvectors[:, :60].copy()
+    phi[:, 0] += 1e-7 * phi[:, 59]
+    checked = eigen.finalise(stiffness, mass, lam, phi, "ldlt", 0.0, blocks=(20, 20, 20))
+    assert checked.info["orthonormality_by"] == "gram"
+    assert _gram_deviation(mass, checked.eigenvectors) <= 1e-12
+
+
+def test_engine_basis_is_checked_band_by_band(problem):
+    """The ldlt engine's basis is checked by bands, and what it reports bounds the truth."""
+    stiffness, mass = problem
+    basis = eigen.solve_eigenbasis(stiffness, mass, 80, solver="ldlt", threads=1)
+    assert basis.info["engine"]["orthonormality_by"] == "bands"
+    true = _gram_deviation(basis.mass, basis.eigenvectors)
+    assert true <= basis.info["certificate"]["orthonormality"] <= eigen.ORTHONORMALITY_TOL

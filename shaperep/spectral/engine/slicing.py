@@ -225,14 +225,16 @@ def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
         intervals = _count_and_split(pool, bounds, counts, k, band)
         done = _run_bands(pool, ctx, intervals, counts, k, band)
     stats["worker_cpu_s"] = pool.cpu_seconds
-    lam, phi, fixes = _merge(ctx, done, k)
+    lam, phi, fixes, below_top = _merge(ctx, done, k)
     stats["reorthogonalised_pairs"] = fixes
     start = time.perf_counter()
-    certificate = _certify(factor, lam, done, ctx, ordering.backend)
+    certificate = _certify(factor, lam, below_top, done, ctx, ordering.backend)
     stats["check_s"] = time.perf_counter() - start
     signs = largest_entry_signs(phi.T)  # the package's one sign rule, applied in place
     phi[signs < 0] *= -1.0
     _band_stats(stats, done, counts)
+    sizes = np.diff(np.minimum(np.cumsum([0] + [r["found"] for r in done]), k))
+    stats["blocks"] = tuple(int(m) for m in sizes if m > 0)  # the bands, cut at k
     stats["wall_s"] = time.perf_counter() - wall
     # CPU of the parent (planning, merge, checks: it idles while the workers run) plus the
     # busiest worker: the wall time to expect on an otherwise idle machine
@@ -303,10 +305,12 @@ def _run_bands(pool: Pool, ctx: BandSolver, intervals: list[tuple[float, float]]
                        f"repairs, near λ = {failed[0][0]:.6g}")
 
 
-def _merge(ctx: BandSolver, done: list[dict], k: int) -> tuple[np.ndarray, np.ndarray, int]:
+def _merge(ctx: BandSolver, done: list[dict],
+           k: int) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
     """Stack the bands' rows in order, Rayleigh–Ritz non-orthogonal neighbours, keep k.
 
-    Returns eigenvalues (k,), eigenvector rows (k, n) (row i = φ_i) and the number of fixes.
+    Returns eigenvalues (k,), eigenvector rows (k, n) (row i = φ_i), the number of fixes and
+    every band's eigenvalues (N(top),) ascending: all eigenvalues below the top boundary.
     """
     lam = np.concatenate([r["lam"] for r in done])
     rows = ctx.rows.array
@@ -330,7 +334,7 @@ def _merge(ctx: BandSolver, done: list[dict], k: int) -> tuple[np.ndarray, np.nd
             theta, y = scipy.linalg.eigh(q @ (ctx.stiffness @ q.T), q @ _mass_times(ctx, q))
             phi[both], lam[both] = y.T @ q, theta
             fixes += 1
-    return lam[:k].copy(), phi[:k], fixes
+    return lam[:k].copy(), phi[:k], fixes, np.sort(lam)
 
 
 def _mass_times(ctx: BandSolver, rows: np.ndarray) -> np.ndarray:
@@ -340,20 +344,36 @@ def _mass_times(ctx: BandSolver, rows: np.ndarray) -> np.ndarray:
     return ctx.mass @ rows.T
 
 
-def _certify(factor: fx.Factor, lam: np.ndarray, done: list[dict], ctx: BandSolver,
-             backend: str) -> Certificate:
-    """The inertia certificate of the merged pairs, counted with the engine's factorisation
-    (the bands' residuals are checked again on the final basis by the caller)."""
+def _certify(factor: fx.Factor, lam: np.ndarray, below_top: np.ndarray, done: list[dict],
+             ctx: BandSolver, backend: str) -> Certificate:
+    """The inertia certificate of the merged pairs (the bands' residuals are checked again on
+    the final basis by the caller).
+
+    Below the top boundary t the counts are already known: every interval between counted
+    shifts gave exactly as many pairs as Sylvester's count says lie in it, so the computed
+    eigenvalues ``below_top`` are all N(t) eigenvalues below t, each within its residual of a
+    distinct exact one (the caller checks M-orthonormality). N(σ) for σ < t is then the number
+    of them below σ — exact as long as none lies within rounding of σ; the certificate's shifts
+    sit half a cluster window (1e-8 relative) away from λ_k's cluster, far beyond that, and a
+    shift that comes closer, or lies above t, is counted by a factorisation as before. This
+    saves the two factorisations the certificate cost (≈ 10 s with SuperLU at 164k vertices).
+    """
+    residual = max(float(r["residual"]) for r in done)
+    scale = spectrum_scale(ctx.stiffness, ctx.mass)
+    top = float(done[-1]["hi"])
+
     def counter(sigma: float) -> int:
+        rounding = 1e3 * max(residual, 1e-14) * max(abs(sigma), scale)
+        if sigma < top and (below_top.size == 0
+                            or float(np.abs(below_top - sigma).min()) > rounding):
+            return int(np.count_nonzero(below_top < sigma))
         _, c = count(factor, sigma)
         if c is None:
             raise _NoInertiaError
         return c
 
-    residual = max(float(r["residual"]) for r in done)
-    return certify(lam, counter, scale=spectrum_scale(ctx.stiffness, ctx.mass),
-                   residual=residual, orthonormality=float("nan"), counter_name=backend,
-                   solver="ldlt")
+    return certify(lam, counter, scale=scale, residual=residual,
+                   orthonormality=float("nan"), counter_name=backend, solver="ldlt")
 
 
 def _band_stats(stats: dict, done: list[dict], counts: dict) -> None:
