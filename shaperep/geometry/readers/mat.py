@@ -22,7 +22,6 @@ import time
 import warnings
 
 import numpy as np
-import scipy.io
 import scipy.sparse
 
 from shaperep.geometry.readers.polygons import RawMesh
@@ -66,6 +65,8 @@ def _loadmat(raw: bytes) -> tuple[dict, list[str]]:
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
+            import scipy.io  # (here: 30–80 ms of import no other format needs)
+
             data = scipy.io.loadmat(io.BytesIO(raw), squeeze_me=False, struct_as_record=False)
     except NotImplementedError as exc:
         raise ParseError(f"cannot read this MATLAB file ({_first_line(exc)}; save it with "
