@@ -2,12 +2,14 @@
 two test tiers.
 
 ``pytest`` runs the **default tier**, what a developer runs on every change (a few minutes on
-2 cores): everything except the tests marked ``slow`` (workflow runs), those that read the real
-meshes (marked ``mirror`` or using the ``mirror`` fixture) and those that share the demo run;
-the readers' fuzzing runs 25 examples per strategy and format. ``pytest --full`` runs the
-**full tier** (what CI runs, ``.ci/run``): all of it, fuzzing at the ``ci`` profile's 150
-examples (``HYPOTHESIS_PROFILE`` still chooses another: ``long`` is 7500). The lints (module
-size, method lists, docs text) are not tests but a CI step: ``python .ci/lint.py``.
+2 cores, in two pytest-xdist processes): everything except the tests marked ``slow``
+(workflow runs and other long ones), those that read the real meshes (marked ``mirror`` or
+using the ``mirror`` fixture), those that share the demo run, and of the heaviest
+parametrised checks all but a representative (:func:`full_tier_except`); the readers'
+fuzzing runs 25 examples per strategy and format. ``pytest --full`` runs the **full tier**
+(what CI runs, ``.ci/run``): all of it, fuzzing at the ``ci`` profile's 150 examples
+(``HYPOTHESIS_PROFILE`` still chooses another: ``long`` is 7500). The lints (module size,
+method lists, docs text) are not tests but a CI step: ``python .ci/lint.py``.
 """
 
 from __future__ import annotations
@@ -48,6 +50,26 @@ def pytest_configure(config: pytest.Config) -> None:
     if settings is not None:
         default = "ci" if config.getoption("--full") else "dev"
         settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", default))
+
+
+def full_tier_except(values, keep) -> list:
+    """Parameters for ``pytest.mark.parametrize``: the values in ``keep`` run in both tiers,
+    every other one in the full tier only (marked ``slow``) — one representative of a
+    parametrised check per change, all of them in CI."""
+    slow = pytest.mark.slow
+    return [v if v in keep else pytest.param(*(v if isinstance(v, tuple) else (v,)),
+                                             marks=slow) for v in values]
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_cmdline_main(config: pytest.Config) -> None:
+    """The default tier runs on two processes (pytest-xdist, in the test extra) unless ``-n``
+    is given (``-n 0``: one process); the full tier runs in one, its workflow runs share one
+    demo run and use both cores themselves."""
+    if (config.pluginmanager.hasplugin("xdist") and not config.getoption("--full")
+            and getattr(config.option, "numprocesses", None) is None
+            and not os.environ.get("PYTEST_XDIST_WORKER")):
+        config.option.numprocesses = min(2, os.cpu_count() or 1)
 
 
 def full_tier_only(item: pytest.Item) -> bool:

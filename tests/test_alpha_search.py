@@ -61,6 +61,7 @@ def sphere4():
     return load_mesh("procedural:bumpy-sphere:4")  # 2562 vertices
 
 
+@pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
 def test_subspace_engine_few_solves_and_the_winner_is_returned(sphere4):
     k = 40
     solve = CountingSolve()
@@ -84,6 +85,7 @@ def test_subspace_engine_few_solves_and_the_winner_is_returned(sphere4):
     assert probe.mse == pytest.approx(_exact_error(sphere4, build, k, probe.alpha), rel=0.25)
 
 
+@pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
 def test_subspace_alpha_matches_a_dense_exact_search(sphere4):
     """α* of the subspace search against the best of 41 exact solves on [0, 1]."""
     k = 40

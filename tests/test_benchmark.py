@@ -343,6 +343,7 @@ def test_page_has_every_table_figure_and_reason(page_file):
     assert str(page_file.parent) not in text  # relative links only: the folder can be published
 
 
+@pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
 @pytest.mark.skipif(CHROMIUM is None, reason="no Chromium: apt-get install chromium")
 def test_page_renders_in_headless_chromium(page_file):
     playwright = pytest.importorskip("playwright.sync_api")

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from conftest import full_tier_except
 from shapes import folded_pair
 
 from shaperep import registry
@@ -144,7 +145,7 @@ def test_fitted_basis_is_orthonormal_counted_and_never_worse_than_its_start(name
         assert fitted <= Projector(sphere3, start, "area-optimal").error(30, "area") * (1 + 1e-9)
 
 
-@pytest.mark.parametrize("name", FITTED)
+@pytest.mark.parametrize("name", full_tier_except(FITTED, keep={"hamiltonian"}))
 def test_fitted_score_is_rigid_and_scale_equivariant(name):
     """The fit sees the shape, not its pose or units. Its cost is intrinsic and the objective
     rotation-, translation- and (×β⁴) scale-equivariant, but the optimiser's path is not

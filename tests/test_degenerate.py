@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 import scipy.sparse as sp
+from conftest import full_tier_except
 
 from shaperep import registry
 from shaperep.geometry.mesh import Mesh
@@ -134,7 +135,8 @@ def test_bumped_sphere_graph_laplacian_arpack(bumped_graph, k):
 OPERATOR_METHODS = [name for name in registry.names() if not registry.get(name).fitted]
 
 
-@pytest.mark.parametrize("method", OPERATOR_METHODS)
+@pytest.mark.parametrize("method", full_tier_except(OPERATOR_METHODS,
+                                                    keep={"lbo", "graph-laplacian"}))
 @pytest.mark.parametrize("engine", ENGINES)
 def test_every_operator_method_on_the_plain_icosphere(method, engine):
     """Every registered operator method at a k that cuts a cluster and one that ends it (the

@@ -15,6 +15,7 @@ import itertools
 import warnings
 
 import pytest
+from conftest import full_tier_except
 
 from shaperep import registry
 from shaperep.errors import ShapeRepError
@@ -51,8 +52,9 @@ def test_every_fitted_method_declares_what_it_fits():
         assert fits and set(fits) <= set(SCORES), name
 
 
-@pytest.mark.parametrize("name, projection, measure",
-                         [(n, p, m) for n in FITTED for p, m in SCORES])
+@pytest.mark.parametrize("name, projection, measure", full_tier_except(
+    [(n, p, m) for n in FITTED for p, m in SCORES],
+    keep={(n, *registry.get(n).fits[0]) for n in FITTED}))  # each method's first fit: default
 def test_fitted_score_is_the_rows_score_and_never_worse_than_the_start(mesh, name,
                                                                        projection, measure):
     method = registry.get(name)

@@ -178,6 +178,7 @@ def test_greedy_allocation_sums_to_k_and_projection_is_exact_in_span(sphere3):
     np.testing.assert_array_equal(again.part_of, fb.part_of)  # deterministic
 
 
+@pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
 def test_no_seams(sphere3, barbell):
     for mesh in (sphere3, barbell):
         x = mesh.vertices

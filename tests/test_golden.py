@@ -27,12 +27,24 @@ def golden() -> pd.DataFrame:
     return pd.read_csv(GOLDEN)
 
 
+def _recompute(golden: pd.DataFrame, on_mirror: bool) -> pd.DataFrame:
+    """The recomputed rows of every method the golden table has rows for, on the procedural
+    meshes or on the mirror's (the horse)."""
+    selected = [case for case in regression.cases(sorted(set(golden["method"])))
+                if case.needs_mirror == on_mirror]
+    return regression.compute_table(selected)
+
+
 @pytest.fixture(scope="module")
-def actual(request, golden) -> pd.DataFrame:
-    """The recomputed rows of every method the golden table has rows for."""
-    if (REPO.parent / "shared" / "meshes").is_dir():
-        request.getfixturevalue("mirror")  # sets SHAPEREP_MESH_DIR when the mirror exists
-    return regression.compute_table(regression.cases(sorted(set(golden["method"]))))
+def actual(golden) -> pd.DataFrame:
+    """The procedural rows (default tier)."""
+    return _recompute(golden, on_mirror=False)
+
+
+@pytest.fixture(scope="module")
+def actual_on_mirror(mirror, golden) -> pd.DataFrame:
+    """The horse's rows (full tier: the ``mirror`` fixture; ≈ 5 min)."""
+    return _recompute(golden, on_mirror=True)
 
 
 @pytest.mark.parametrize("name", regression.shipped_methods())
@@ -50,11 +62,19 @@ def test_every_golden_method_is_shipped(golden):
     assert set(golden["method"]) <= set(regression.shipped_methods())
 
 
-def test_scores_match_golden_table(actual, golden):
+def _check(actual: pd.DataFrame, golden: pd.DataFrame) -> None:
     expected = golden[golden["mesh"].isin(set(actual["mesh"]))]
     assert len(expected) == len(actual) > 0
     diff = regression.compare(expected, actual)
     assert diff.empty, "rows moved beyond their tolerances:\n" + regression.format_diff(diff)
+
+
+def test_scores_match_golden_table(actual, golden):
+    _check(actual, golden)
+
+
+def test_horse_scores_match_golden_table(actual_on_mirror, golden):
+    _check(actual_on_mirror, golden)
 
 
 def test_every_golden_value_is_finite_and_positive(actual):

@@ -85,6 +85,7 @@ def test_alpha_search_basis_is_never_solved_twice(monkeypatch, sphere3):
     assert result.basis.info["alpha_solves"] == counting.calls
 
 
+@pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
 def test_alpha_search_job_writes_the_searched_basis(monkeypatch, sphere3, tmp_path):
     counting = CountingSolve()
     monkeypatch.setattr(run_module, "solve_eigenbasis", counting)

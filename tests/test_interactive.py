@@ -58,6 +58,7 @@ def drawn_fraction(png) -> float:
     return float((np.abs(image - 1.0).sum(axis=2) > 0.1).mean())
 
 
+@pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
 @pytest.mark.skipif(CHROMIUM is None, reason="no Chromium: apt-get install chromium")
 def test_page_renders_in_headless_chromium(page_file):
     playwright = pytest.importorskip("playwright.sync_api")

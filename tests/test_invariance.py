@@ -11,14 +11,25 @@ from shaperep.harness.invariance import TRANSFORMS, declares, invariance_rows, t
 KINDS = ("scaling", "rigid", "equi-affine")
 
 
+class _Rows(dict):
+    """(method, transform) → invariance row, computed per method on first use (a test process
+    computes only the methods it runs)."""
+
+    def __init__(self, mesh):
+        super().__init__()
+        self.mesh = mesh
+
+    def __missing__(self, key):
+        name = key[0]
+        method = registry.get(name)
+        for row in invariance_rows(self.mesh, name, method.resolve(method.example), 20, KINDS):
+            self[(name, row["transform"])] = row
+        return self[key]
+
+
 @pytest.fixture(scope="module")
 def rows(sphere3):
-    out = {}
-    for name in registry.names():
-        method = registry.get(name)
-        for row in invariance_rows(sphere3, name, method.resolve(method.example), 20, KINDS):
-            out[(name, row["transform"])] = row
-    return out
+    return _Rows(sphere3)
 
 
 @pytest.mark.parametrize("name", registry.names())

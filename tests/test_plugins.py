@@ -122,6 +122,7 @@ def _workflow(tmp_path: Path, methods: dict, figures: dict) -> Path:
     return tmp_path
 
 
+@pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
 def test_a_config_line_puts_the_plugin_in_tables_and_figures(plugin_env, tmp_path):
     workdir = _workflow(tmp_path, {"lbo": {}, EXAMPLE: {"alpha": "auto"}}, {
         "fig1": {"mesh": "ball", "title": "plug-in", "panels": ["lbo", EXAMPLE,
@@ -137,6 +138,7 @@ def test_a_config_line_puts_the_plugin_in_tables_and_figures(plugin_env, tmp_pat
     assert (workdir / "results" / "figures" / "mse_vs_k_ball.png").is_file()
 
 
+@pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
 def test_entry_point_plugin_plans_in_the_workflow(package_env, tmp_path):
     workdir = _workflow(tmp_path, {"lbo": {}, "lab-metric": {"params": {"mass": "full"}}}, {})
     proc = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--configfile",
@@ -146,6 +148,7 @@ def test_entry_point_plugin_plans_in_the_workflow(package_env, tmp_path):
     assert "results/bases/ball/lab-metric_none.npz" in proc.stdout
 
 
+@pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
 def test_without_the_plugin_the_config_is_refused(tmp_path):
     workdir = _workflow(tmp_path, {"lbo": {}, EXAMPLE: {}}, {})
     env = {k: v for k, v in os.environ.items() if k != "SHAPEREP_METHOD_PATH"}
