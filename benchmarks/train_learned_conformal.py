@@ -23,7 +23,7 @@ Protocol
 - Learned: u = Σ_j w_j f_j / s_j (features of :mod:`shaperep.geometry.features`, s_j their
   pooled area-weighted spread on the training half), started at the global α* (w_1 = α* s_1
   / 2, the rest 0, which *is* the global-α metric), trust region of
-  :mod:`shaperep.spectral.shared_tuning` (reduced models of tuning.py, exact re-anchoring).
+  :mod:`shaperep.fitting.shared_tuning` (reduced models of tuning.py, exact re-anchoring).
 - Held-out report, per category and overall: mean log-ratio to the LBO and the median ratio,
   for the learned metric, the training-chosen global α and each test shape's own best α (the
   package's α search on that shape).
@@ -41,13 +41,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from shaperep.fitting.shared_tuning import TrainingShape, tune_shared
+from shaperep.fitting.tuning import Family, exact_score, tuned_conformal
 from shaperep.geometry.features import FEATURES, SMOOTHING, raw_features
 from shaperep.geometry.mesh import Mesh
 from shaperep.geometry.operators import cotan_stiffness, mass_matrix, voronoi_areas
 from shaperep.geometry.sources import load_mesh
 from shaperep.spectral.eigen import solve_eigenbasis
-from shaperep.spectral.shared_tuning import TrainingShape, tune_shared
-from shaperep.spectral.tuning import Family, exact_score, tuned_conformal
 
 SEED = 21
 MAX_VERTICES = 2500

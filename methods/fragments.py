@@ -6,7 +6,7 @@ Voronoi cells), each part's support gets its own basis of the interpolated metri
 (α_p searched per part: α_p = 0 is the regular LBO, 1 the scale-invariant metric), the
 functions χ_p φ_j^(p) are blended by the partition of unity χ (no seams), and the budget k is
 shared by a greedy marginal-error rule refined by exchanges
-(:mod:`shaperep.spectral.fragments`). The union is not orthogonal: the basis is
+(:mod:`shaperep.fitting.fragments`). The union is not orthogonal: the basis is
 re-orthonormalised in the inner product of the request's measure — the original Voronoi areas
 for the area measures (the projection is then the **area-optimal least squares**), the
 identity for ``frobenius``/``sum-squared`` (the paper's measure: Euclidean least squares, the
@@ -16,19 +16,19 @@ vertices, k, α and error share.
 """
 
 from shaperep import EPS, Method, Parameter, defaults
-from shaperep.spectral.fit_scores import FRAGMENT_SCORES
+from shaperep.fitting.fit_scores import FRAGMENT_SCORES
 
 PARTS = Parameter("parts", 12, "number of parts P (at most n/50 and k/8)", low=1, high=64)
 WIDTH = Parameter("width", 0.4, "blend half-width, fraction of √(area / P)",
                   low=0.0, high=1.0)
-#: shaperep.spectral.partition.PARTITION_METHODS, written out so that listing the methods does
+#: shaperep.fitting.partition.PARTITION_METHODS, written out so that listing the methods does
 #: not import the fitting stack (tests/test_startup.py checks that the two agree).
 PARTITION = Parameter("partition", "spectral", "how the surface is cut",
                       choices=("spectral", "geodesic"))
 
 
 def fit(context):
-    from shaperep.spectral.fitted import fit_fragments  # loads when a fit runs, not at listing
+    from shaperep.fitting.fitted import fit_fragments  # loads when a fit runs, not at listing
 
     p = context.params
     return fit_fragments(context, int(p["parts"]), p["width"], p["partition"], p["eps"])

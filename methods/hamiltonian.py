@@ -2,15 +2,15 @@
 2018; issue 12).
 
 The potential v = (4πk / area) Σ_{j≤m} γ_j χ_j lives in the span of m smooth bumps χ_j ≥ 0 (a
-partition of unity of m geodesic parts, :mod:`shaperep.spectral.partition`), γ_j ∈ [0,
+partition of unity of m geodesic parts, :mod:`shaperep.fitting.partition`), γ_j ∈ [0,
 ``gamma_max``], so v ≥ 0 by construction; 4πk/area is Weyl's estimate of λ_k, so γ is in units of
 the truncation eigenvalue. m parameters, tuned like ``tuned-conformal``
-(:mod:`shaperep.spectral.tuning`). v = 0 is ``lbo``; the mass stays the Voronoi areas.
+(:mod:`shaperep.fitting.tuning`). v = 0 is ``lbo``; the mass stays the Voronoi areas.
 """
 
 from shaperep import Method, Parameter, defaults, equals, intrinsic, lazy
+from shaperep.fitting.fit_scores import TUNED_SCORES
 from shaperep.geometry.operators import cotan_stiffness, mass_matrix
-from shaperep.spectral.fit_scores import TUNED_SCORES
 
 np = lazy.module("numpy")  # imported when an operator runs, not when methods are listed
 
@@ -29,8 +29,8 @@ def operator(mesh, m, gamma_max, max_solves):
 
 
 def fit(context):
-    from shaperep.spectral.fitted import fit_family  # the fitting stack (SciPy's optimisers)
-    from shaperep.spectral.tuning import hamiltonian  # loads when a fit runs, not at listing
+    from shaperep.fitting.fitted import fit_family  # the fitting stack (SciPy's optimisers)
+    from shaperep.fitting.tuning import hamiltonian  # loads when a fit runs, not at listing
 
     p = context.params
     m = max(1, min(int(p["m"]), len(context.mesh.vertices) // 20))

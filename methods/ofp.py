@@ -22,7 +22,7 @@ THRESHOLD = Parameter("threshold", DEFAULT_THRESHOLD,
 
 
 def fit(context):
-    from shaperep.spectral.fitted import fit_ofp  # the fitting stack loads when a fit runs
+    from shaperep.fitting.fitted import fit_ofp  # the fitting stack loads when a fit runs
 
     return fit_ofp(context, float(context.params["threshold"]))
 

@@ -3,16 +3,16 @@
 ψ_j are the first m non-constant LBO eigenfunctions (scaled to max |ψ_j| = 1); θ = (α, β) —
 m + 1 parameters — is tuned to minimise the request's score at k, with exact gradients through
 the eigenpairs (Rayleigh–Ritz in the anchor's k + k/2 eigenvectors) and a trust-region
-L-BFGS-B (:mod:`shaperep.spectral.tuning`). β = 0 is ``interpolated`` at α; the fit starts from the
+L-BFGS-B (:mod:`shaperep.fitting.tuning`). β = 0 is ``interpolated`` at α; the fit starts from the
 interpolated metric's α* at k (``start=search``, the package's α search) or from the given α.
 Conformal in 2-D: the cotangent stiffness is unchanged and only the mass moves. ``max_solves``
 caps the full eigen solves of one fit (each of k + k/2 pairs), after the α search's.
 """
 
 from shaperep import ALPHA, EPS, Method, Parameter, defaults, equals, intrinsic, lazy
+from shaperep.fitting.fit_scores import TUNED_SCORES
 from shaperep.geometry.curvature import gaussian_curvature, regularised_abs
 from shaperep.geometry.operators import conformal_mass, cotan_stiffness
-from shaperep.spectral.fit_scores import TUNED_SCORES
 
 np = lazy.module("numpy")  # imported when an operator runs, not when methods are listed
 
@@ -33,8 +33,8 @@ def operator(mesh, alpha, eps, m, beta_max, start, max_solves):
 
 
 def fit(context):
-    from shaperep.spectral.fitted import fit_family, start_alpha  # the fitting stack loads
-    from shaperep.spectral.tuning import tuned_conformal  # when a fit runs, not at listing
+    from shaperep.fitting.fitted import fit_family, start_alpha  # the fitting stack loads
+    from shaperep.fitting.tuning import tuned_conformal  # when a fit runs, not at listing
 
     p = context.params
     m = min(int(p["m"]), len(context.mesh.vertices) // 4)  # ψ_j must be resolved on the mesh

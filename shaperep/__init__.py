@@ -21,8 +21,8 @@ numerical types (numpy, scipy, libigl behind them) and ``__version__`` are looke
 access — the types typed for editors and type checkers by the ``TYPE_CHECKING`` import below.
 
 The layers, bottom up: :mod:`shaperep.geometry` (meshes, operators), :mod:`shaperep.spectral`
-(eigenbases, projections, α search), :mod:`shaperep.harness` (run requests, jobs, tables,
-figures), :mod:`shaperep.cli`.
+(eigenbases, projections, α search), :mod:`shaperep.fitting` (the fitted methods' cores),
+:mod:`shaperep.harness` (run requests, jobs, tables, figures), :mod:`shaperep.cli`.
 """
 
 from __future__ import annotations

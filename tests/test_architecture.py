@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import ast
 import importlib.util
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -17,12 +18,14 @@ LAYERS = {
     "base": {"base"},
     "geometry": {"base", "geometry"},
     "spectral": {"base", "geometry", "spectral"},
+    #: the fitted methods' cores, built on spectral (which must not import them)
+    "fitting": {"base", "geometry", "spectral", "fitting"},
     #: shaperep.plugin: the plug-in API, the base declarations plus geometry's building blocks
     "plugin": {"base", "geometry", "plugin"},
-    "methods": {"base", "geometry", "spectral", "methods", "plugin", "face"},
+    "methods": {"base", "geometry", "spectral", "fitting", "methods", "plugin", "face"},
     "registry": {"base", "methods", "registry"},
-    "harness": {"base", "geometry", "spectral", "methods", "registry", "harness"},
-    "face": {"base", "face", "geometry", "spectral", "harness", "registry"},
+    "harness": {"base", "geometry", "spectral", "fitting", "methods", "registry", "harness"},
+    "face": {"base", "face", "geometry", "spectral", "fitting", "harness", "registry"},
 }
 
 
@@ -69,9 +72,18 @@ def imports(path: Path, known: set[str], top_level_only: bool) -> set[str]:
 
 
 def test_layers_are_folders():
-    for folder in ("geometry", "spectral", "harness"):
+    for folder in ("geometry", "spectral", "fitting", "harness"):
         assert (PACKAGE / folder / "__init__.py").is_file()
     assert (REPO / "methods" / "__init__.py").is_file()
+
+
+def test_every_package_folder_is_installed():
+    """A folder of ``shaperep/`` with an ``__init__.py`` is in pyproject's package list (the
+    list is explicit, so a new layer missing from it would be left out of a wheel)."""
+    listed = set(tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"][
+        "packages"])
+    folders = {".".join(p.parent.relative_to(REPO).parts) for p in PACKAGE.rglob("__init__.py")}
+    assert folders <= listed, sorted(folders - listed)
 
 
 def test_imports_only_go_down_the_layers():

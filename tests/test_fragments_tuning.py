@@ -1,4 +1,4 @@
-"""Fragment bases and tuned metrics (spectral/fragments.py, tuning.py): small procedural meshes,
+"""Fragment bases and tuned metrics (fitting/fragments.py, tuning.py): small procedural meshes,
 deterministic.
 
 Tolerances, and why:
@@ -24,17 +24,17 @@ import numpy as np
 import pytest
 
 from shaperep.api import build_basis, score
-from shaperep.geometry.operators import cotan_stiffness, voronoi_areas
-from shaperep.spectral.eigen import solve_eigenbasis
-from shaperep.spectral.fragments import fragment_basis
-from shaperep.spectral.partition import partition, partition_of_unity
-from shaperep.spectral.tuning import (
+from shaperep.fitting.fragments import fragment_basis
+from shaperep.fitting.partition import partition, partition_of_unity
+from shaperep.fitting.tuning import (
     ReducedScore,
     exact_score,
     hamiltonian,
     tune,
     tuned_conformal,
 )
+from shaperep.geometry.operators import cotan_stiffness, voronoi_areas
+from shaperep.spectral.eigen import solve_eigenbasis
 
 K = 20
 

@@ -42,7 +42,7 @@ def test_help_imports_neither_numpy_nor_the_numerical_layers():
             "    try:\n        cli.main(['--help'])\n    except SystemExit:\n        pass\n"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in "
             "('numpy', 'scipy', 'igl') or m.startswith(('shaperep.geometry', "
-            "'shaperep.spectral'))))\n")
+            "'shaperep.spectral', 'shaperep.fitting'))))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=120)
     assert out.stdout.strip() == "[]", out.stdout
@@ -60,7 +60,7 @@ def test_a_command_that_parses_a_choice_reads_the_real_names(capsys):
 
 
 def test_fragments_partition_choices_are_the_partition_methods():
-    from shaperep.spectral.partition import PARTITION_METHODS
+    from shaperep.fitting.partition import PARTITION_METHODS
 
     params = {p.name: p for p in registry.get("fragments").parameters}
     assert params["partition"].choices == PARTITION_METHODS

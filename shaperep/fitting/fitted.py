@@ -10,14 +10,14 @@ import scipy.linalg
 import scipy.sparse as sp
 
 from shaperep.errors import NumericalError, ShapeRepError
+from shaperep.fitting.fit_scores import FRAGMENT_SCORES, TUNED_SCORES
+from shaperep.fitting.fragments import fragment_basis
+from shaperep.fitting.tuning import Family, tune
 from shaperep.geometry.operators import cotan_stiffness, voronoi_areas
 from shaperep.method import FitContext, Fitted
 from shaperep.spectral.basis import Eigenbasis
 from shaperep.spectral.eigen import relative_residuals, solve_eigenbasis
-from shaperep.spectral.fit_scores import FRAGMENT_SCORES, TUNED_SCORES
-from shaperep.spectral.fragments import fragment_basis
 from shaperep.spectral.reduced import symmetric
-from shaperep.spectral.tuning import Family, tune
 
 # TUNED_SCORES: the scores a tuned method is fitted for, and the objective :func:`tune`
 # minimises for each: ``area`` (Σ a|x − x̂|², area-optimal x̂) for the area measures,
@@ -103,7 +103,7 @@ def fit_family(context: FitContext, family: Family, theta0: np.ndarray,
 
 def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
                   eps: float) -> Fitted:
-    """The fragment basis of :func:`~shaperep.spectral.fragments.fragment_basis` for the
+    """The fragment basis of :func:`~shaperep.fitting.fragments.fragment_basis` for the
     mesh's coordinates at k, as a basis orthonormal in the inner product of the request's
     measure (:data:`FRAGMENT_SCORES`): the Voronoi areas for the area measures (so the metric
     and the area-optimal projections coincide: the least squares in the original area), the

@@ -1,4 +1,4 @@
-"""Shared-budget selection of fragment functions (used by :mod:`shaperep.spectral.fragments`).
+"""Shared-budget selection of fragment functions (used by :mod:`shaperep.fitting.fragments`).
 
 :func:`greedy_select` adds, one at a time, the candidate function with the largest lookahead
 gain and orthonormalises the selection in the area inner product (CGS2);

@@ -51,11 +51,11 @@ import scipy.sparse as sp
 from scipy.optimize import minimize
 
 from shaperep.errors import ShapeRepError
+from shaperep.fitting.partition import blas_limited, partition, partition_of_unity
 from shaperep.geometry.curvature import gaussian_curvature, regularised_abs
 from shaperep.geometry.operators import cotan_stiffness, voronoi_areas
 from shaperep.spectral.basis import Eigenbasis
 from shaperep.spectral.eigen import solve_eigenbasis
-from shaperep.spectral.partition import blas_limited, partition, partition_of_unity
 from shaperep.spectral.reduced import symmetric
 
 OBJECTIVES = ("frobenius", "area")

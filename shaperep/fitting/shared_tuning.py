@@ -1,8 +1,8 @@
 """Parameters shared across shapes, tuned on a training set: the trust region of
-:func:`shaperep.spectral.tuning.tune`, with the per-shape reduced models of
-:class:`~shaperep.spectral.tuning.ReducedScore` summed into one objective.
+:func:`shaperep.fitting.tuning.tune`, with the per-shape reduced models of
+:class:`~shaperep.fitting.tuning.ReducedScore` summed into one objective.
 
-Each training shape s has a :class:`~shaperep.spectral.tuning.Family` (the same parameter
+Each training shape s has a :class:`~shaperep.fitting.tuning.Family` (the same parameter
 vector θ for every shape: e.g. weights of local features in a conformal factor), its signal X_s,
 its truncation k_s and a reference score r_s (the LBO's at k_s). The objective is the mean
 log-ratio J(θ) = (1/S) Σ_s log(score_s(θ) / r_s) (0: as good as the LBO on average; each
@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
+from shaperep.fitting.tuning import Family, ReducedScore, exact_score, next_radius
 from shaperep.spectral.eigen import solve_eigenbasis
-from shaperep.spectral.tuning import Family, ReducedScore, exact_score, next_radius
 
 
 @dataclass(frozen=True)

@@ -41,10 +41,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 
 from shaperep.errors import ShapeRepError
-from shaperep.geometry.curvature import gaussian_curvature, regularised_abs
-from shaperep.geometry.operators import cotan_stiffness, voronoi_areas
-from shaperep.spectral.eigen import solve_eigenbasis
-from shaperep.spectral.partition import (
+from shaperep.fitting.partition import (
     DEFAULT_WIDTH,
     blas_limited,
     edge_graph,
@@ -52,7 +49,10 @@ from shaperep.spectral.partition import (
     partition_of_unity,
     supports,
 )
-from shaperep.spectral.selection import GramSelection, greedy_select
+from shaperep.fitting.selection import GramSelection, greedy_select
+from shaperep.geometry.curvature import gaussian_curvature, regularised_abs
+from shaperep.geometry.operators import cotan_stiffness, voronoi_areas
+from shaperep.spectral.eigen import solve_eigenbasis
 
 PROJECTION = "area-optimal"
 ALPHA_GRID = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)

@@ -1,6 +1,6 @@
 """The (projection, measure) scores each fitted method can fit (issue 18, class 4): plain data,
 so the plug-ins declare ``fits=`` without importing the fitting stack at listing time.
-:mod:`shaperep.spectral.fitted` says what objective each one is."""
+:mod:`shaperep.fitting.fitted` says what objective each one is."""
 
 #: tuned-conformal and hamiltonian: score → the objective :func:`~.tuning.tune` minimises.
 TUNED_SCORES: dict[tuple[str, str], str] = {
