@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from shaperep.harness.request import RunRequest
-from shaperep.harness.views import RD_COLUMNS, codec_job, rebuilt_from_connectivity
+from shaperep.harness.view_jobs import RD_COLUMNS, codec_job, rebuilt_from_connectivity
 from shaperep.spectral import codec
 
 

@@ -80,7 +80,7 @@ def test_figure_with_a_transformation_only_one_mesh_has(tmp_path):
     (the paper run's invariance figure failed on this)."""
     import pandas as pd
 
-    from shaperep.harness.figures.views import invariance_figure
+    from shaperep.harness.figures.charts import invariance_figure
 
     rows = [{"mesh": mesh, "method": method, "transform": kind, "k": 20,
              "spectrum_change": 1e-3, "score_change": 1e-3, "declared": kind == "rigid"}

@@ -181,7 +181,7 @@ def test_a_leaderboard_with_a_declined_mesh_names_it_and_the_reason():
 
 def test_view_jobs_keep_parameter_columns_and_write_nothing_for_a_declined_mesh(
         picky, sphere2, tmp_path):
-    from shaperep.harness import views
+    from shaperep.harness import view_jobs
 
     mesh_path = tmp_path / "mesh.npz"
     sphere2.save(mesh_path)
@@ -189,9 +189,9 @@ def test_view_jobs_keep_parameter_columns_and_write_nothing_for_a_declined_mesh(
         request = RunRequest.create(SPEC, picky, 20, params={"floor": floor}).to_dict()
         basis = tmp_path / f"{name}.npz"
         jobs.basis_job(request, mesh_path, basis)
-        rd = views.rate_distortion_job(request, mesh_path, basis, [10], [8], ["area"], 4,
+        rd = view_jobs.rate_distortion_job(request, mesh_path, basis, [10], [8], ["area"], 4,
                                        tmp_path / f"rd_{name}.csv")
-        inv = views.invariance_job(request, mesh_path, basis, 10, None,
+        inv = view_jobs.invariance_job(request, mesh_path, basis, 10, None,
                                    tmp_path / f"inv_{name}.csv")
         if name == "ok":
             assert len(rd) == 2 and set(rd["p_floor"]) == {100} and (rd["mse"] > 0).all()

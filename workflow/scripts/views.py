@@ -7,7 +7,7 @@ start without it.
 
 import pandas as pd
 
-from shaperep.harness import views
+from shaperep.harness import view_jobs as views
 from shaperep.harness.joblog import job_log
 from shaperep.io import write_csv
 

@@ -1,4 +1,5 @@
-"""The harness's own views of a table: error vs k, rate–distortion, invariance, leaderboard."""
+"""Charts of the score tables (the harness's own views; no mesh is drawn): error vs k, score
+bars, rate–distortion, invariance, leaderboard."""
 
 from __future__ import annotations
 

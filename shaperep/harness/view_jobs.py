@@ -1,4 +1,5 @@
-"""Jobs and tables of the harness's own views: rate–distortion, invariance, the leaderboard.
+"""The jobs of the view rules (``workflow/rules/views.smk``): rate–distortion, the codec,
+invariance, the leaderboard.
 
 Each ``*_job`` is one workflow job (as in :mod:`shaperep.harness.jobs`); each ``*_table``
 gathers the jobs' CSVs into ``results/tables/``.
