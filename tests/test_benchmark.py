@@ -20,9 +20,9 @@ import yaml
 from conftest import REPO
 
 from shaperep.geometry import catalog
-from shaperep.harness import benchboard
-from shaperep.harness.benchmark import BENCH_COLUMNS, bench_job, k_levels
-from shaperep.harness.benchplan import CATEGORY_NAMES, registry_categories
+from shaperep.harness.benchmark import leaderboard
+from shaperep.harness.benchmark.job import BENCH_COLUMNS, bench_job, k_levels
+from shaperep.harness.benchmark.plan import CATEGORY_NAMES, registry_categories
 from shaperep.harness.request import RunRequest
 
 CAD = {"fandisk", "rocker-arm", "wingnut", "hammer", "sword"}  # the collection README's lists
@@ -102,7 +102,7 @@ ERRORS = {"a": {"lbo": 1.0, "x": 0.5, "y": 2.0}, "b": {"lbo": 2.0, "x": 3.0, "y"
 
 
 def test_board_median_ratio_ranks_and_wins():
-    board = benchboard.board(synthetic(ERRORS), ["lbo", "x", "y"], n_boot=200)
+    board = leaderboard.board(synthetic(ERRORS), ["lbo", "x", "y"], n_boot=200)
     by = board.set_index("method")
     # ratios x: 0.5, 1.5, 0.8, 0.5 → median 0.65; y: 2, 0.5, 4, 0.25 → median 1.25
     assert by.loc["x", "median_ratio"] == pytest.approx(0.65)
@@ -122,9 +122,9 @@ def test_bootstrap_intervals_are_seeded_and_bracket_the_estimate():
     errors = {f"m{i}": {"lbo": 1.0, "x": float(rng.lognormal(-0.2, 0.3)),
                         "y": float(rng.lognormal(0.1, 0.5))} for i in range(25)}
     rows = synthetic(errors)
-    first = benchboard.board(rows, ["lbo", "x", "y"], n_boot=500, seed=3)
-    again = benchboard.board(rows, ["lbo", "x", "y"], n_boot=500, seed=3)
-    other = benchboard.board(rows, ["lbo", "x", "y"], n_boot=500, seed=4)
+    first = leaderboard.board(rows, ["lbo", "x", "y"], n_boot=500, seed=3)
+    again = leaderboard.board(rows, ["lbo", "x", "y"], n_boot=500, seed=3)
+    other = leaderboard.board(rows, ["lbo", "x", "y"], n_boot=500, seed=4)
     pd.testing.assert_frame_equal(first, again)
     assert not np.allclose(first["median_ratio_lo"], other["median_ratio_lo"])
     for _, r in first.iterrows():
@@ -134,14 +134,14 @@ def test_bootstrap_intervals_are_seeded_and_bracket_the_estimate():
     # the median of 25 lognormal(-0.2, 0.3) ratios: its 95 % interval is about ±0.15 wide
     assert 0.05 < x["median_ratio_hi"] - x["median_ratio_lo"] < 0.5
     same = synthetic({f"m{i}": {"lbo": 2.0, "x": 1.0} for i in range(6)})
-    flat = benchboard.board(same, ["lbo", "x"], n_boot=100).set_index("method").loc["x"]
+    flat = leaderboard.board(same, ["lbo", "x"], n_boot=100).set_index("method").loc["x"]
     assert flat["median_ratio_lo"] == flat["median_ratio_hi"] == 0.5
 
 
 def test_failed_and_skipped_rows_are_kept_and_not_ranked():
     status = {("b", "x"): "failed", ("c", "y"): "skipped"}
     rows = synthetic(ERRORS, status)
-    by = benchboard.board(rows, ["lbo", "x", "y"], n_boot=100).set_index("method")
+    by = leaderboard.board(rows, ["lbo", "x", "y"], n_boot=100).set_index("method")
     assert (by.loc["x", "n_ok"], by.loc["x", "n_failed"], by.loc["x", "n_skipped"]) == (3, 1, 0)
     assert (by.loc["y", "n_ok"], by.loc["y", "n_skipped"]) == (3, 1)
     # x on a, c, d: ratios 0.5, 0.8, 0.5; ranks among the ok methods: a 1, c 1 (y skipped), d 2
@@ -149,7 +149,7 @@ def test_failed_and_skipped_rows_are_kept_and_not_ranked():
     assert by.loc["x", "mean_rank"] == pytest.approx(4 / 3)
     # b: x failed, so y (1.0) beats lbo (2.0) and wins; y wins b and d
     assert by.loc["y", "wins"] == 2 and by.loc["x", "wins"] == 2
-    per_mesh = benchboard.per_mesh(rows, benchboard.best_projections(rows))
+    per_mesh = leaderboard.per_mesh(rows, leaderboard.best_projections(rows))
     kept = per_mesh[per_mesh["status"] != "ok"].set_index(["mesh", "method"])
     assert set(kept.index) == {("b", "x"), ("c", "y")}
     assert kept.loc[("b", "x"), "reason"] == "failed on purpose"
@@ -161,22 +161,22 @@ def test_best_projection_is_chosen_per_method_and_measure():
     other = rows.assign(projection="area-optimal",
                         mse=rows["mse"] * np.where(rows["method"] == "x", 0.5, 2.0))
     both = pd.concat([rows, other], ignore_index=True)
-    best = benchboard.best_projections(both)
+    best = leaderboard.best_projections(both)
     assert best == {("lbo", "area"): "metric", ("x", "area"): "area-optimal",
                     ("y", "area"): "metric"}
-    by = benchboard.board(both, ["lbo", "x", "y"], n_boot=50).set_index("method")
+    by = leaderboard.board(both, ["lbo", "x", "y"], n_boot=50).set_index("method")
     assert by.loc["x", "median_ratio"] == pytest.approx(0.325)
     assert by.loc["x", "projection"] == "area-optimal"
 
 
 def test_boards_cut_by_category_and_markdown():
     rows = synthetic(ERRORS)
-    frame = benchboard.boards(rows, ["lbo", "x", "y"], {"two": ["a", "c"], "none": ["zz"]},
+    frame = leaderboard.boards(rows, ["lbo", "x", "y"], {"two": ["a", "c"], "none": ["zz"]},
                               n_boot=50)
     assert list(dict.fromkeys(frame["category"])) == ["all", "two"]
     two = frame[frame["category"] == "two"].set_index("method")
     assert two.loc["x", "median_ratio"] == pytest.approx(0.65) and two.loc["x", "wins"] == 2
-    text = benchboard.markdown(frame, {"x": "method X"})
+    text = leaderboard.markdown(frame, {"x": "method X"})
     assert "### two: area, k = 10% of n (2 meshes; error relative to lbo)" in text
     assert "| method X | metric | 2 / 0 / 0 | 0.650 \\[" in text  # cells escaped (io)
 
@@ -185,9 +185,9 @@ def test_a_cut_cluster_is_counted_and_listed():
     rows = synthetic(ERRORS).assign(cluster_cut=False, k_cluster_end=None)
     cut = (rows["mesh"] == "b") & (rows["method"] == "y")
     rows.loc[cut, ["cluster_cut", "k_cluster_end"]] = [True, 12]
-    by = benchboard.board(rows, ["lbo", "x", "y"], n_boot=20).set_index("method")
+    by = leaderboard.board(rows, ["lbo", "x", "y"], n_boot=20).set_index("method")
     assert (by.loc["y", "n_cut"], by.loc["x", "n_cut"]) == (1, 0)
-    per_mesh = benchboard.per_mesh(rows, benchboard.best_projections(rows))
+    per_mesh = leaderboard.per_mesh(rows, leaderboard.best_projections(rows))
     assert per_mesh.loc[per_mesh["cluster_cut"] == True, ["mesh", "k_cluster_end"]  # noqa: E712
                         ].values.tolist() == [["b", 12]]
 
@@ -238,7 +238,7 @@ def test_bench_job_turns_errors_and_declines_into_rows(tmp_path, monkeypatch):
         def skip(self, mesh):
             return f"{mesh.n_vertices} vertices is too few" if mesh.n_vertices < 200 else None
 
-    monkeypatch.setattr("shaperep.harness.benchmark.registry.get", lambda name: Declining())
+    monkeypatch.setattr("shaperep.harness.benchmark.job.registry.get", lambda name: Declining())
     request = RunRequest.create("procedural:bumpy-sphere:2", "lbo", 500, k_fraction=0.5,
                                 k_min=20, label="lbo", mesh_label="small").to_dict()
     frame = bench_job(request, [0.5], 20, [], [], tmp_path / "s.csv", tmp_path / "s.npz")
@@ -296,7 +296,7 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 def page_file(tmp_path_factory, sphere3):
     """The static page from a synthetic board, real figures, a gallery and a viewer of a
     642-vertex sphere (lbo and the graph Laplacian at k = 30)."""
-    from shaperep.harness import benchviews
+    from shaperep.harness.benchmark import gather
     from shaperep.harness.figures.benchmark import cost_figure, gallery_figure, rank_figure
     from shaperep.harness.interactive import reconstruction_page
     from shaperep.harness.run import solve
@@ -305,9 +305,9 @@ def page_file(tmp_path_factory, sphere3):
     folder = tmp_path_factory.mktemp("bench-page")
     (folder / "figures").mkdir()
     rows = synthetic(ERRORS, {("b", "x"): "failed"})
-    frame = benchboard.boards(rows, ["lbo", "x", "y"], {"two": ["a", "c"]}, n_boot=50)
+    frame = leaderboard.boards(rows, ["lbo", "x", "y"], {"two": ["a", "c"]}, n_boot=50)
     frame.to_csv(folder / "leaderboard.csv", index=False)
-    benchboard.per_mesh(rows, benchboard.best_projections(rows)).to_csv(
+    leaderboard.per_mesh(rows, leaderboard.best_projections(rows)).to_csv(
         folder / "meshes.csv", index=False)
     styles = {"x": {"label": "method X", "colour": "tab:red"}}
     figs = [folder / "figures" / "ranks.png", folder / "figures" / "cost.png"]
@@ -329,7 +329,7 @@ def page_file(tmp_path_factory, sphere3):
     viewer = folder / "viewer.html"
     reconstruction_page(sphere3, recons, 30, "area", viewer)
     out = folder / "index.html"
-    benchviews.page_job(str(folder / "leaderboard.csv"), str(folder / "meshes.csv"),
+    gather.page_job(str(folder / "leaderboard.csv"), str(folder / "meshes.csv"),
                         [str(f) for f in figs], [str(gallery)], [str(viewer)],
                         {"x": "method X"}, "test benchmark", str(out))
     return out

@@ -5,7 +5,7 @@
 import sys
 
 from shaperep.errors import ShapeRepError
-from shaperep.harness.benchplan import BenchmarkPlan
+from shaperep.harness.benchmark.plan import BenchmarkPlan
 from shaperep.harness.plan import PRIORITY_MESH, WorkflowPlan
 
 try:

@@ -1,7 +1,7 @@
 """Entry point of the benchmark rules (workflow/rules/benchmark.smk)."""
 
-from shaperep.harness import benchviews
-from shaperep.harness.benchmark import bench_job
+from shaperep.harness.benchmark import gather as benchviews
+from shaperep.harness.benchmark.job import bench_job
 from shaperep.harness.joblog import job_log
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)

@@ -20,7 +20,7 @@ import pandas as pd
 
 from shaperep.geometry.mesh import Mesh
 from shaperep.geometry.sources import load_mesh
-from shaperep.harness import benchboard
+from shaperep.harness.benchmark import leaderboard
 from shaperep.harness.figures.benchmark import cost_figure, gallery_figure, rank_figure
 from shaperep.harness.joblog import log
 from shaperep.io import write_csv, write_text
@@ -58,10 +58,10 @@ def tables_job(rows: Sequence[str], costs: Sequence[str], methods: Sequence[str]
     projection, skipped and failed rows with their reasons)."""
     scores = gather(rows, costs)
     write_csv(scores, scores_out)
-    board = benchboard.boards(scores, methods, categories, n_boot=n_boot, seed=seed)
+    board = leaderboard.boards(scores, methods, categories, n_boot=n_boot, seed=seed)
     write_csv(board, board_out)
-    write_text(markdown_out, benchboard.markdown(board, labels))
-    per_mesh = benchboard.per_mesh(scores, benchboard.best_projections(scores))
+    write_text(markdown_out, leaderboard.markdown(board, labels))
+    per_mesh = leaderboard.per_mesh(scores, leaderboard.best_projections(scores))
     write_csv(per_mesh, meshes_out)
     bad = scores[scores["status"] != "ok"].drop_duplicates(["mesh", "method"])
     log.info("%d rows, %d (mesh, method) not ok", len(scores), len(bad))
@@ -70,10 +70,10 @@ def tables_job(rows: Sequence[str], costs: Sequence[str], methods: Sequence[str]
 
 def cost_points(scores: pd.DataFrame, measure: str, level: float) -> pd.DataFrame:
     """(mesh, method, ratio, seconds, max_rss) at one (measure, level), in each method's best
-    projection; ratio to the reference of :func:`benchboard.board`; seconds: the job's CPU
+    projection; ratio to the reference of :func:`leaderboard.board`; seconds: the job's CPU
     seconds (its wall seconds where the CPU time is missing)."""
-    projections = benchboard.best_projections(scores)
-    ok = benchboard.per_mesh(scores, projections)
+    projections = leaderboard.best_projections(scores)
+    ok = leaderboard.per_mesh(scores, projections)
     ok = ok[(ok["status"] == "ok") & (ok["measure"] == measure) & np.isclose(ok["level"], level)]
     methods = list(dict.fromkeys(scores["method"]))
     reference = "lbo" if "lbo" in methods else methods[0]
@@ -169,11 +169,11 @@ def _html_board(part: pd.DataFrame, labels: Mapping[str, str]) -> str:
     for _, r in part.iterrows():
         cells = [labels.get(r["method"], r["method"]), r["projection"],
                  f"{r['n_ok']} / {r['n_skipped']} / {r['n_failed']}",
-                 f"{benchboard._num(r['median_ratio'])} [{benchboard._num(r['median_ratio_lo'])}"
-                 f", {benchboard._num(r['median_ratio_hi'])}]",
-                 f"{benchboard._num(r['mean_rank'], 2)} [{benchboard._num(r['mean_rank_lo'], 2)}"
-                 f", {benchboard._num(r['mean_rank_hi'], 2)}]", str(r["wins"]),
-                 str(r["n_cut"]), benchboard._num(r["median_seconds"], 1)]
+                 f"{leaderboard._num(r['median_ratio'])} [{leaderboard._num(r['median_ratio_lo'])}"
+                 f", {leaderboard._num(r['median_ratio_hi'])}]",
+                 f"{leaderboard._num(r['mean_rank'], 2)} [{leaderboard._num(r['mean_rank_lo'], 2)}"
+                 f", {leaderboard._num(r['mean_rank_hi'], 2)}]", str(r["wins"]),
+                 str(r["n_cut"]), leaderboard._num(r["median_seconds"], 1)]
         rows.append("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells)
                     + "</tr>")
     head = ("<tr><th>method</th><th>projection</th><th>ok / skipped / failed</th>"

@@ -1,5 +1,5 @@
 """The benchmark's leaderboard: per category and overall, per measure and k level, from the
-tidy rows of the per-(mesh, method) jobs (:mod:`shaperep.harness.benchmark`).
+tidy rows of the per-(mesh, method) jobs (:mod:`shaperep.harness.benchmark.job`).
 
 For one (category, measure, level):
 

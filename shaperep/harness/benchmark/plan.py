@@ -3,9 +3,9 @@ categories, the gallery and the interactive viewers, with every name checked bef
 
 ``benchmark: {collection, levels, categories, bootstrap, main, gallery, interactive}`` (see
 ``workflow/schemas/config.schema.yaml``) turns one collection of the plan into the benchmark:
-each of its (mesh, method) pairs is one :func:`shaperep.harness.benchmark.bench_job` (instead
+each of its (mesh, method) pairs is one :func:`shaperep.harness.benchmark.job.bench_job` (instead
 of the collection's ordinary basis and score jobs), gathered into the tables, figures and page
-of :mod:`shaperep.harness.benchviews` under ``results/benchmark/``.
+of :mod:`shaperep.harness.benchmark.gather` under ``results/benchmark/``.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
-"""Figures of the benchmark (:mod:`shaperep.harness.benchboard`), drawn from its tables and
-the jobs' stored per-vertex errors only:
+"""Figures of the benchmark (:mod:`shaperep.harness.benchmark.leaderboard`), drawn from its
+tables and the jobs' stored per-vertex errors only:
 
 - :func:`rank_figure`: mean rank per method with its 95 % bootstrap interval, one panel per
   category (overall first);
