@@ -144,11 +144,10 @@ def _fast(text: str) -> RawMesh | None:
     v, f = np.flatnonzero(is_v), np.flatnonzero(is_f)
     if not v.size and not f.size:
         return None
-    widths = set((rows.length[v] - 1).tolist())
+    width = rows.common_width(v, _LAYOUTS, offset=1)
+    if width is None:
+        return None
     try:
-        if len(widths) > 1 or not widths <= set(_LAYOUTS):
-            return None
-        width = widths.pop() if widths else 3
         values = floats(rows.take(v, 1, width), v.size * width).reshape(-1, width)
         if width == 4 and (values[:, 3] != 1.0).any():
             return None

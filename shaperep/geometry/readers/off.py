@@ -189,10 +189,9 @@ def _fast(text: str) -> RawMesh | None:
 
 
 def _fast_vertices(rows: Rows, which: np.ndarray, header: _Header) -> np.ndarray | None:
-    widths = set(rows.length[which].tolist())
-    if len(widths) > 1 or not widths <= header.widths:
+    width = rows.common_width(which, header.widths)
+    if width is None:
         return None
-    width = widths.pop() if widths else 3
     values = floats(rows.take(which, 0, width), len(which) * width).reshape(-1, width)
     if header.coords == 4:
         w = values[:, 3:4]

@@ -24,6 +24,10 @@ anything it does not check itself (a comment in the data, a line of another widt
 that does not convert, a count that does not match) it gives up, and the line-by-line reader
 runs: it finds the first bad line and words the error. The fast path never returns a result
 the line-by-line reader would not (tests/test_fast_readers.py compares the two).
+
+Layout. Every vertex line of a file has the same number of values (a number split in two by
+one damaged byte must not pass as an extra value): :class:`Layout` checks it line by line and
+:meth:`Rows.common_width` on the fast path, for OBJ and OFF alike.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from __future__ import annotations
 import codecs
 import contextlib
 import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Collection, Iterable, Iterator
 
 import numpy as np
 
@@ -172,6 +176,16 @@ class Rows:
     def at(self, index: np.ndarray) -> list[str]:
         """The tokens at the positions ``index`` (any shape, read flat)."""
         return [self.tokens[i] for i in np.ravel(index).tolist()]
+
+    def common_width(self, rows: np.ndarray, allowed: Collection[int],
+                     offset: int = 0) -> int | None:
+        """The number of tokens each of ``rows`` (indices) has after its first ``offset``: the
+        fast paths' layout check (:class:`Layout` is the line-by-line one). None when two rows
+        differ or the width is not ``allowed``; 3 (x y z) when there are no rows."""
+        widths = set((self.length[rows] - offset).tolist())
+        if len(widths) > 1 or not widths <= set(allowed):
+            return None
+        return widths.pop() if widths else 3
 
     def take(self, rows: np.ndarray, offset: int = 0, width: int | None = None) -> list[str]:
         """The tokens of each of ``rows`` (indices) from ``offset`` on (``width`` of them, or
