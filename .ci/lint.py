@@ -9,7 +9,11 @@
 - **the paper's title**: the README and the workflow report name the reproduced paper by its
   title, and no document names it by another paper's;
 - **no machine paths in the docs**: Markdown and report captions never quote an absolute path
-  of one machine (``/work/…``, ``/home/…``, ``/root/…``, ``/tmp/…``).
+  of one machine (``/work/…``, ``/home/…``, ``/root/…``, ``/tmp/…``);
+- **source paths in the docs exist**: a Python or Snakemake file the docs name in backticks
+  (``spectral/eigen.py``, ``harness/run.py: execute``) is a file of the repository, named from
+  the root or by its trailing folders (docs/architecture.md walks the code by such paths, so a
+  move that forgets a doc is caught); :data:`EXAMPLES` are files the docs ask a reader to write.
 
 ``python .ci/lint.py`` prints one line per problem and exits 1 if there is any; each check is a
 function of the repository root, tested on a small fake tree (tests/test_architecture.py).
@@ -27,6 +31,11 @@ MAX_LINES = 400
 TITLE = "Shape representation by metric interpolation"
 WRONG_TITLE = "Spectral multidimensional scaling"
 MACHINE_PATH = re.compile(r"(?<![\w.~])/(?:work|home|root|tmp)/[\w.-]")
+#: a backticked source path in a document, optionally followed by ``: what`` in the same span
+SOURCE_PATH = re.compile(r"`([\w.-]+(?:/[\w.-]+)*\.(?:py|smk))(?::[^`]*)?`")
+#: files the docs ask a reader to write (README "Adding a metric", docs/api.md), not ours
+EXAMPLES = frozenset({"methods/mean_curvature.py", "radial.py"})
+SOURCE_FOLDERS = ("shaperep", "methods", "workflow", "tests", "benchmarks", ".ci")
 
 
 def module_sizes(root: Path) -> list[str]:
@@ -35,7 +44,8 @@ def module_sizes(root: Path) -> list[str]:
     for path in sorted(files):
         lines = len(path.read_text().splitlines())
         if lines > MAX_LINES:
-            out.append(f"{path.relative_to(root)}: {lines} lines (at most {MAX_LINES})")
+            out.append(f"{path.relative_to(root)}: {lines} lines (at most {MAX_LINES}; split "
+                       "it where its jobs part, not at a line count)")
     return out
 
 
@@ -79,6 +89,23 @@ def machine_paths(root: Path) -> list[str]:
     return out
 
 
+def doc_paths(root: Path) -> list[str]:
+    sources = [p.relative_to(root).as_posix() for folder in SOURCE_FOLDERS
+               for pattern in ("*.py", "*.smk") for p in (root / folder).rglob(pattern)]
+    known = set(sources) | {part for s in sources
+                            for part in ("/".join(s.split("/")[i:])
+                                         for i in range(1, s.count("/") + 1))}
+    out = []
+    for path in _documents(root):
+        if not path.is_file():
+            continue
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            for name in SOURCE_PATH.findall(line):
+                if name not in known and name not in EXAMPLES:
+                    out.append(f"{path.relative_to(root)}:{number}: no such file: {name}")
+    return out
+
+
 def problems(root: Path = REPO, names: Iterable[str] | None = None) -> list[str]:
     """Every problem the lints find under ``root`` (``names``: the shipped methods, by
     default the registry's built-in ones)."""
@@ -87,7 +114,7 @@ def problems(root: Path = REPO, names: Iterable[str] | None = None) -> list[str]
 
         names = [n for n in registry.names() if registry.origin(n).startswith("methods/")]
     return [*module_sizes(root), *method_lists(root, names), *paper_title(root),
-            *machine_paths(root)]
+            *machine_paths(root), *doc_paths(root)]
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """The structure stays what docs/architecture.md says: layers in folders, imports that only go
-down, no import cycle. Short modules and no hand-written list of methods are lints, a CI step
+down, no import cycle. Short modules, no hand-written list of methods and no doc naming a source
+file that is not there are lints, a CI step
 (.ci/lint.py), tested here on a fake tree."""
 
 from __future__ import annotations
@@ -149,11 +150,16 @@ def test_the_lints_find_each_kind_of_problem(tmp_path):
     listing.write_text('ALL = ("a", "b", "c")\n')
     (tmp_path / "README.md").write_text(f"{lint.WRONG_TITLE}\nsee /work/shared/meshes\n")
     (tmp_path / "workflow" / "report" / "workflow.rst").write_text(lint.TITLE)
+    (tmp_path / "docs" / "map.md").write_text("`shaperep/long.py`, `spectral/gone.py: f`\n")
     found = lint.problems(tmp_path, names=["a", "b", "c"])
-    assert len(found) == 5, found
+    assert len(found) == 6, found
     assert [f.split(":")[0] for f in found] == [
-        "shaperep/long.py", "shaperep/listing.py", "README.md", "README.md", "README.md"]
+        "shaperep/long.py", "shaperep/listing.py", "README.md", "README.md", "README.md",
+        "docs/map.md"]
     assert "401 lines" in found[0] and "hand-written" in found[1]
+    assert found[5].endswith("no such file: spectral/gone.py")
+    (tmp_path / "shaperep" / "spectral").mkdir()
+    (tmp_path / "shaperep" / "spectral" / "gone.py").write_text("")
     long.write_text("x = 1\n" * lint.MAX_LINES)
     listing.write_text('ALL = ("a", "b")\n')
     (tmp_path / "README.md").write_text(f"{lint.TITLE}, meshes in ../shared/meshes\n")
