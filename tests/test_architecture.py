@@ -1,7 +1,7 @@
 """The structure stays what docs/architecture.md says: layers in folders, imports that only go
-down, no import cycle. Short modules, no hand-written list of methods and no doc naming a source
-file that is not there are lints, a CI step
-(.ci/lint.py), tested here on a fake tree."""
+down, no import cycle, every package folder installed. Short modules, no hand-written list of
+methods and no doc naming a source file that is not there are lints, a CI step (.ci/lint.py),
+tested here on a fake tree."""
 
 from __future__ import annotations
 

@@ -165,12 +165,13 @@ def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
 
 
 def fit_ofp(context: FitContext, threshold: float) -> Fitted:
-    """The orthogonalized Fourier polynomial basis (:mod:`.ofp`) of the mesh's LBO at k: the
-    smallest K whose order-2 products leave k functions after the threshold, in the authors'
-    order (not an eigenbasis: ``eigenvalues`` holds each function's Dirichlet energy
-    qᵀ W q, which need not ascend; ``residual`` is theirs as LBO eigenpairs). The basis is
-    orthonormal in the Voronoi areas, so the metric and area-optimal projections coincide.
-    n_params = 0: K follows from k and nothing is fitted to the coordinates."""
+    """The orthogonalized Fourier polynomial basis (:mod:`~shaperep.spectral.ofp`) of the
+    mesh's LBO at k: the smallest K whose order-2 products leave k functions after the
+    threshold, in the authors' order (not an eigenbasis: ``eigenvalues`` holds each
+    function's Dirichlet energy qᵀ W q, which need not ascend; ``residual`` is theirs as LBO
+    eigenpairs). The basis is orthonormal in the Voronoi areas, so the metric and area-optimal
+    projections coincide. n_params = 0: K follows from k and nothing is fitted to the
+    coordinates."""
     from shaperep.geometry.operators import mass_matrix
     from shaperep.spectral.ofp import ofp_basis
 
