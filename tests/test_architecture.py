@@ -1,11 +1,13 @@
 """The structure stays what docs/architecture.md says: layers in folders, imports that only go
-down, no import cycle. Short modules and no hand-written list of methods are lints, a CI step
-(.ci/lint.py), tested here on a fake tree."""
+down, no import cycle, every package folder installed. Short modules, no hand-written list of
+methods and no doc naming a source file that is not there are lints, a CI step (.ci/lint.py),
+tested here on a fake tree."""
 
 from __future__ import annotations
 
 import ast
 import importlib.util
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -17,12 +19,14 @@ LAYERS = {
     "base": {"base"},
     "geometry": {"base", "geometry"},
     "spectral": {"base", "geometry", "spectral"},
+    #: the fitted methods' cores, built on spectral (which must not import them)
+    "fitting": {"base", "geometry", "spectral", "fitting"},
     #: shaperep.plugin: the plug-in API, the base declarations plus geometry's building blocks
     "plugin": {"base", "geometry", "plugin"},
-    "methods": {"base", "geometry", "spectral", "methods", "plugin", "face"},
+    "methods": {"base", "geometry", "spectral", "fitting", "methods", "plugin", "face"},
     "registry": {"base", "methods", "registry"},
-    "harness": {"base", "geometry", "spectral", "methods", "registry", "harness"},
-    "face": {"base", "face", "geometry", "spectral", "harness", "registry"},
+    "harness": {"base", "geometry", "spectral", "fitting", "methods", "registry", "harness"},
+    "face": {"base", "face", "geometry", "spectral", "fitting", "harness", "registry"},
 }
 
 
@@ -69,9 +73,18 @@ def imports(path: Path, known: set[str], top_level_only: bool) -> set[str]:
 
 
 def test_layers_are_folders():
-    for folder in ("geometry", "spectral", "harness"):
+    for folder in ("geometry", "spectral", "fitting", "harness"):
         assert (PACKAGE / folder / "__init__.py").is_file()
     assert (REPO / "methods" / "__init__.py").is_file()
+
+
+def test_every_package_folder_is_installed():
+    """A folder of ``shaperep/`` with an ``__init__.py`` is in pyproject's package list (the
+    list is explicit, so a new layer missing from it would be left out of a wheel)."""
+    listed = set(tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"][
+        "packages"])
+    folders = {".".join(p.parent.relative_to(REPO).parts) for p in PACKAGE.rglob("__init__.py")}
+    assert folders <= listed, sorted(folders - listed)
 
 
 def test_imports_only_go_down_the_layers():
@@ -137,11 +150,16 @@ def test_the_lints_find_each_kind_of_problem(tmp_path):
     listing.write_text('ALL = ("a", "b", "c")\n')
     (tmp_path / "README.md").write_text(f"{lint.WRONG_TITLE}\nsee /work/shared/meshes\n")
     (tmp_path / "workflow" / "report" / "workflow.rst").write_text(lint.TITLE)
+    (tmp_path / "docs" / "map.md").write_text("`shaperep/long.py`, `spectral/gone.py: f`\n")
     found = lint.problems(tmp_path, names=["a", "b", "c"])
-    assert len(found) == 5, found
+    assert len(found) == 6, found
     assert [f.split(":")[0] for f in found] == [
-        "shaperep/long.py", "shaperep/listing.py", "README.md", "README.md", "README.md"]
+        "shaperep/long.py", "shaperep/listing.py", "README.md", "README.md", "README.md",
+        "docs/map.md"]
     assert "401 lines" in found[0] and "hand-written" in found[1]
+    assert found[5].endswith("no such file: spectral/gone.py")
+    (tmp_path / "shaperep" / "spectral").mkdir()
+    (tmp_path / "shaperep" / "spectral" / "gone.py").write_text("")
     long.write_text("x = 1\n" * lint.MAX_LINES)
     listing.write_text('ALL = ("a", "b")\n')
     (tmp_path / "README.md").write_text(f"{lint.TITLE}, meshes in ../shared/meshes\n")

@@ -10,14 +10,14 @@ import scipy.linalg
 import scipy.sparse as sp
 
 from shaperep.errors import NumericalError, ShapeRepError
+from shaperep.fitting.fit_scores import FRAGMENT_SCORES, TUNED_SCORES
+from shaperep.fitting.fragments import fragment_basis
+from shaperep.fitting.tuning import Family, tune
 from shaperep.geometry.operators import cotan_stiffness, voronoi_areas
 from shaperep.method import FitContext, Fitted
 from shaperep.spectral.basis import Eigenbasis
 from shaperep.spectral.eigen import relative_residuals, solve_eigenbasis
-from shaperep.spectral.fit_scores import FRAGMENT_SCORES, TUNED_SCORES
-from shaperep.spectral.fragments import fragment_basis
 from shaperep.spectral.reduced import symmetric
-from shaperep.spectral.tuning import Family, tune
 
 # TUNED_SCORES: the scores a tuned method is fitted for, and the objective :func:`tune`
 # minimises for each: ``area`` (Σ a|x − x̂|², area-optimal x̂) for the area measures,
@@ -103,7 +103,7 @@ def fit_family(context: FitContext, family: Family, theta0: np.ndarray,
 
 def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
                   eps: float) -> Fitted:
-    """The fragment basis of :func:`~shaperep.spectral.fragments.fragment_basis` for the
+    """The fragment basis of :func:`~shaperep.fitting.fragments.fragment_basis` for the
     mesh's coordinates at k, as a basis orthonormal in the inner product of the request's
     measure (:data:`FRAGMENT_SCORES`): the Voronoi areas for the area measures (so the metric
     and the area-optimal projections coincide: the least squares in the original area), the
@@ -165,12 +165,13 @@ def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
 
 
 def fit_ofp(context: FitContext, threshold: float) -> Fitted:
-    """The orthogonalized Fourier polynomial basis (:mod:`.ofp`) of the mesh's LBO at k: the
-    smallest K whose order-2 products leave k functions after the threshold, in the authors'
-    order (not an eigenbasis: ``eigenvalues`` holds each function's Dirichlet energy
-    qᵀ W q, which need not ascend; ``residual`` is theirs as LBO eigenpairs). The basis is
-    orthonormal in the Voronoi areas, so the metric and area-optimal projections coincide.
-    n_params = 0: K follows from k and nothing is fitted to the coordinates."""
+    """The orthogonalized Fourier polynomial basis (:mod:`~shaperep.spectral.ofp`) of the
+    mesh's LBO at k: the smallest K whose order-2 products leave k functions after the
+    threshold, in the authors' order (not an eigenbasis: ``eigenvalues`` holds each
+    function's Dirichlet energy qᵀ W q, which need not ascend; ``residual`` is theirs as LBO
+    eigenpairs). The basis is orthonormal in the Voronoi areas, so the metric and area-optimal
+    projections coincide. n_params = 0: K follows from k and nothing is fitted to the
+    coordinates."""
     from shaperep.geometry.operators import mass_matrix
     from shaperep.spectral.ofp import ofp_basis
 
