@@ -4,7 +4,9 @@ Every function builds a :class:`~shaperep.harness.request.RunRequest` (so parame
 conventions and options are validated exactly as on the command line) and carries it out with
 :mod:`shaperep.harness.run`; arguments of the wrong type or value are refused first
 (:mod:`shaperep.harness.arguments`: a ``TypeError``/``ValueError`` that is also a
-:class:`~shaperep.errors.ShapeRepError`, naming the argument). ``shaperep/__init__.py``
+:class:`~shaperep.errors.ShapeRepError`, naming the argument). The request's own
+:class:`~shaperep.errors.OptionError` is re-raised worded in this API's spelling
+(:data:`SPELLING`: ``k=``, ``alpha=``, ...). ``shaperep/__init__.py``
 re-exports these functions with the same signatures; this module is imported on first use.
 
 A ``mesh`` argument is a :class:`~shaperep.geometry.mesh.Mesh` (used as given) or a spec
@@ -17,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from shaperep.errors import MethodError
+from shaperep.errors import MethodError, OptionError
 from shaperep.geometry.mesh import Mesh
 from shaperep.geometry.sources import load_mesh as _load_mesh
 from shaperep.harness import arguments as check
@@ -27,9 +29,10 @@ from shaperep.spectral.alpha import AlphaSearchResult
 from shaperep.spectral.basis import Eigenbasis
 from shaperep.spectral.projection import Projector
 
-#: How the request's options are called in messages from this API.
-NAMES = {"alpha": "alpha=", "params": "params=", "k": "k=", "threads": "threads=",
-         "xtol": "xtol=", "k_policy": "k_policy="}
+#: How this API calls the request's options in messages (an OptionError's fields).
+SPELLING = {"alpha": "alpha=", "params": "params=", "k": "k=", "threads": "threads=",
+            "k_policy": "k_policy=", "projection": "projection=", "measure": "measure=",
+            "normalise": "normalisation=", "components": "components=", "solver": "solver="}
 MESH_HINT = "from shaperep.load_mesh, or a mesh spec string"
 
 
@@ -71,13 +74,15 @@ def run(mesh: Mesh | str, method: str, k: int, *, alpha: float | str | None = No
             raise check.ArgumentValueError(
                 f"{given[0]} prepares a mesh that is loaded from a spec; this Mesh is used as "
                 f"given (load it with shaperep.load_mesh(..., {given[0]}=...) instead)")
-        request = RunRequest.create(mesh.source or mesh.name, method, k, close_holes=False,
-                                    names=NAMES, **options)
-        return execute(request, mesh)
-    request = RunRequest.create(mesh, method, k, close_holes=close_holes,
-                                normalise=normalisation, components=components, names=NAMES,
-                                **options)
-    return execute(request)
+        spec, prep = mesh.source or mesh.name, {"close_holes": False}
+    else:
+        spec, prep = mesh, {"close_holes": close_holes, "normalise": normalisation,
+                            "components": components}
+    try:
+        request = RunRequest.create(spec, method, k, **prep, **options)
+        return execute(request, mesh if isinstance(mesh, Mesh) else None)
+    except OptionError as exc:
+        raise exc.spelled(SPELLING) from None
 
 
 def build_basis(mesh: Mesh | str, method: str, k: int, *, alpha: float | str | None = None,

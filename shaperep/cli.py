@@ -4,10 +4,11 @@
 :class:`~shaperep.harness.request.RunRequest` (validated once, conflicts named) and carry it
 out with :func:`shaperep.harness.run.execute`. User errors (bad mesh, unknown method, bad
 parameter, conflicting options, solver failure) print one line, ``shaperep: error: …``, and
-exit with status 2; no traceback. Heavy modules (pandas, matplotlib, Snakemake) are never
-imported here, and the numerical layers only by the command that needs them: the options'
-choices are read when an option is parsed or its help printed (:mod:`shaperep.cli_parser`; hence
-their metavars), so
+exit with status 2; no traceback. An :class:`~shaperep.errors.OptionError` names its options
+as this command line spells them (:data:`SPELLING`: ``--k``, ``--param``, ...). Heavy
+modules (pandas, matplotlib, Snakemake) are never imported here, and the numerical layers
+only by the command that needs them: the options' choices are read when an option is parsed
+or its help printed (:mod:`shaperep.cli_parser`; hence their metavars), so
 ``shaperep --help`` and ``shaperep methods`` import neither SciPy nor libigl.
 """
 
@@ -23,10 +24,15 @@ from collections.abc import Sequence
 from typing import Any
 
 from shaperep.cli_parser import MEASURES, build_parser  # noqa: F401  (MEASURES: re-exported)
-from shaperep.errors import NumericalError, ShapeRepError
+from shaperep.errors import NumericalError, OptionError, ShapeRepError
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL_ERROR = 3
+#: How the command line calls a run request's options (an OptionError's fields).
+SPELLING = {"alpha": "--alpha", "params": "--param", "k": "--k", "threads": "--threads",
+            "k_policy": "--k-policy", "projection": "--projection", "measure": "--measure",
+            "normalise": "--normalise", "components": "--components", "solver": "--solver",
+            "close_holes": "--close-holes"}
 
 
 def _request(args: argparse.Namespace):
@@ -113,7 +119,7 @@ def cmd_mse(args: argparse.Namespace) -> None:
     from shaperep.harness.run import execute
 
     request = _request(args)
-    result = execute(request, progress=_progress(args, request.measure))
+    result = execute(request, progress=_progress(args, request.evaluation.measure))
     row = result.rows()[0]
     if result.reason is not None:  # the method declines this mesh: a row, not an error
         if args.json:
@@ -160,19 +166,20 @@ def cmd_basis(args: argparse.Namespace) -> None:
     from shaperep.io import check_output, npz_members
 
     request = _request(args)
+    method = request.method
     given = [o for o, v in (("--projection", args.projection), ("--measure", args.measure))
              if v is not None]
-    if given and not (request.searches_alpha or registry.get(request.method).fitted):
+    if given and not (method.searches_alpha or registry.get(method.name).fitted):
         raise ShapeRepError(f"{' and '.join(given)} would change nothing here: a basis "
                             "depends on the score only through an α search (--alpha auto) "
-                            f"or a fitted method's fit, and {request.method} at a fixed α "
+                            f"or a fitted method's fit, and {method.name} at a fixed α "
                             "has neither; score it with `shaperep mse`")
     check_output(args.out, input_paths(args.mesh), force=args.force,
                  kind="shaperep basis file (.npz with eigenvalues and metadata)",
                  ours=lambda path: {"eigenvalues", "metadata"} <= npz_members(path))
-    result = execute(request, progress=_progress(args, request.measure))
+    result = execute(request, progress=_progress(args, request.evaluation.measure))
     if result.reason is not None:
-        raise ShapeRepError(f"method {request.method!r} declines this mesh ({result.reason}); "
+        raise ShapeRepError(f"method {method.name!r} declines this mesh ({result.reason}); "
                             "no basis written")
     basis = result.basis
     basis.save(args.out)
@@ -181,20 +188,21 @@ def cmd_basis(args: argparse.Namespace) -> None:
 
 
 def cmd_invariance(args: argparse.Namespace) -> None:
-    from shaperep.geometry.sources import load_mesh
+    from dataclasses import replace
+
     from shaperep.harness.invariance import invariance_rows
-    from shaperep.harness.run import check_k, load
+    from shaperep.harness.run import prepare
 
     request = _request(args)
-    if request.searches_alpha:
+    method, evaluation, execution = request.method, request.evaluation, request.execution
+    if method.searches_alpha:
         raise ShapeRepError("invariance needs a fixed α (--alpha NUMBER), not --alpha auto")
-    mesh = load(request)
-    check_k(mesh, request.k)
+    mesh = prepare(request.mesh)
+    k = evaluation.for_mesh(mesh.n_vertices, mesh.source or mesh.name).k
     kinds = ["scaling", "rigid", "equi-affine"]
     pose = None
     if args.pose is not None:
-        pose = load_mesh(args.pose, close_holes=request.close_holes,
-                         normalisation=request.normalise, components=request.components)
+        pose = prepare(replace(request.mesh, spec=args.pose))
         if pose.n_vertices != mesh.n_vertices or not (pose.faces == mesh.faces).all():
             raise ShapeRepError(f"--pose {args.pose}: not a pose of {args.mesh} (the "
                                 "connectivity differs)")
@@ -202,16 +210,17 @@ def cmd_invariance(args: argparse.Namespace) -> None:
     # the scores compared: the request's projection; the measure asked for, else the
     # dimensionless relative-area; a fitted method is fitted for the request's own score
     measure = args.measure or "relative-area"
-    rows = invariance_rows(mesh, request.method, request.params_at(), request.k, kinds, pose,
-                           solver=request.solver, threads=request.threads,
-                           projection=request.projection, measure=measure,
-                           fit_for=(request.projection, request.measure),
+    params = method.params_at()
+    rows = invariance_rows(mesh, method.name, params, k, kinds, pose,
+                           solver=execution.solver, threads=execution.threads,
+                           projection=evaluation.projection, measure=measure,
+                           fit_for=(evaluation.projection, evaluation.measure),
                            progress=_progress(args, measure))
     if args.json:
         print(json.dumps(rows))
         return
-    print(f"{mesh.name}  {request.method}  k={request.k}  params={request.params_at()}  "
-          f"{request.projection}  {measure}")
+    print(f"{mesh.name}  {method.name}  k={k}  params={params}  {evaluation.projection}  "
+          f"{measure}")
     for row in rows:
         mark = "declared invariant" if row["declared"] else ""
         change = "    exact" if row["exact"] else f"{row['score_change']:9.2e}"
@@ -240,7 +249,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return COMMANDS[args.command](args) or 0
     except ShapeRepError as exc:
-        print(f"shaperep: error: {_with_context(args, str(exc))}", file=sys.stderr)
+        text = exc.worded(SPELLING) if isinstance(exc, OptionError) else str(exc)
+        print(f"shaperep: error: {_with_context(args, text)}", file=sys.stderr)
         return EXIT_USER_ERROR
     except BrokenPipeError:  # output piped into `head` & co.: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -112,7 +112,8 @@ def test_score_honours_the_conventions_the_basis_was_built_with(ball):
 def test_numpy_integers_are_integers(ball):
     a = shaperep.run(ball, "lbo", k=np.int64(20), threads=np.int32(1))
     b = shaperep.run(ball, "lbo", k=20, threads=1)
-    assert a.mse == b.mse and a.request.k == 20 and type(a.request.k) is int
+    k = a.request.evaluation.k
+    assert a.mse == b.mse and k == 20 and type(k) is int
     basis = shaperep.build_basis(ball, "lbo", np.uint16(20))
     assert shaperep.score(ball, basis, k=np.int64(10)) == shaperep.score(ball, basis, k=10)
 

@@ -43,12 +43,12 @@ def test_folder_glob_and_deterministic_sample(tmp_path):
 
 
 def test_fraction_rule_is_applied_to_each_mesh():
-    request = RunRequest.create("procedural:bumpy-sphere:3", "lbo", 40, k_fraction=0.05,
-                                k_min=10)
-    assert request.for_mesh(642).k == 32
-    assert request.for_mesh(100).k == 10  # the floor
-    assert request.for_mesh(10_000).k == 40  # the cap
-    assert request.for_mesh(642).k_fraction is None
+    rule = RunRequest.create("procedural:bumpy-sphere:3", "lbo", 40, k_fraction=0.05,
+                             k_min=10).evaluation
+    assert rule.for_mesh(642).k == 32
+    assert rule.for_mesh(100).k == 10  # the floor
+    assert rule.for_mesh(10_000).k == 40  # the cap
+    assert rule.for_mesh(642).k_fraction is None
 
 
 def test_leaderboard_ranks_ratios_and_wins():
@@ -76,7 +76,8 @@ def test_collection_meshes_join_the_plan():
     members = plan.collection_members("shapes")
     assert len(members) == len(config["collections"]["shapes"]["meshes"])
     request = plan.request(members[0], "interpolated")
-    assert request.k_fraction == 0.06 and request.k == 40 and request.searches_alpha
+    assert request.evaluation.k_fraction == 0.06 and request.evaluation.k == 40
+    assert request.method.searches_alpha
 
 
 def test_two_hundred_meshes_plan_in_a_dry_run(tmp_path):

@@ -91,7 +91,7 @@ def test_leaderboard_markdown_says_exact_when_every_score_is():
 def test_collection_rules_that_make_k_n_are_refused():
     with pytest.raises(ShapeRepError, match="makes k the vertex count n"):
         RunRequest.create("m", "lbo", 40, k_fraction=1.0)
-    rule = RunRequest.create("m", "lbo", 40, k_fraction=0.5, k_min=10)
+    rule = RunRequest.create("m", "lbo", 40, k_fraction=0.5, k_min=10).evaluation
     assert rule.for_mesh(42).k == 21
     with pytest.raises(ShapeRepError, match="gives k = 10 for a mesh of 10 vertices"):
         rule.for_mesh(10)

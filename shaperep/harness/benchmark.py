@@ -19,6 +19,7 @@ and the smaller levels are prefixes of that basis (as ``mse_vs_k`` is for the pa
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +31,7 @@ from shaperep.errors import ShapeRepError
 from shaperep.harness.joblog import log
 from shaperep.harness.request import RunRequest
 from shaperep.harness.rows import SCORE_COLUMNS
-from shaperep.harness.run import execute, load
+from shaperep.harness.run import execute, prepare
 from shaperep.io import atomic_path, write_csv
 from shaperep.spectral.projection import Projector
 
@@ -61,9 +62,9 @@ def _decline(method: Any, mesh: Any) -> str | None:
 
 def _empty_row(r: RunRequest, status: str, reason: str, n_vertices: int | None) -> dict:
     row: dict[str, Any] = {c: None for c in BENCH_COLUMNS}
-    row.update({"mesh": r.mesh_label, "method": r.label, "n_vertices": n_vertices,
-                "projection": r.projection, "measure": r.measure, "n_params": 0,
-                "conventions": r.conventions, "status": status,
+    row.update({"mesh": r.labels.mesh, "method": r.labels.method, "n_vertices": n_vertices,
+                "projection": r.evaluation.projection, "measure": r.evaluation.measure,
+                "n_params": 0, "conventions": r.labels.conventions, "status": status,
                 "reason": " ".join(reason.split())})
     return row
 
@@ -82,21 +83,23 @@ def bench_job(request: Mapping[str, Any], fractions: Sequence[float], k_min: int
     method declines or a ShapeRepError is one row with ``status`` and ``reason``.
     """
     r = RunRequest.from_dict(request)
-    projections = list(dict.fromkeys([r.projection, *projections]))
-    measures = list(dict.fromkeys([r.measure, *measures]))
+    ev, label, mesh_label = r.evaluation, r.labels.method, r.labels.mesh
+    projections, measures = ev.projections(projections), ev.measures(measures)
     n_vertices, errors = None, {"status": "failed"}
     try:
-        mesh = load(r)
+        mesh = prepare(r.mesh)
         n_vertices = mesh.n_vertices
-        ks = k_levels(mesh.n_vertices, fractions, k_min, r.k)
-        reason = _decline(registry.get(r.method), mesh)
+        ks = k_levels(mesh.n_vertices, fractions, k_min, ev.k)
+        reason = _decline(registry.get(r.method.name), mesh)
         if reason:
             rows = [_empty_row(r, "skipped", reason, n_vertices)]
             errors = {"status": "skipped"}
-            log.info("%s %s: skipped (%s)", r.mesh_label, r.label, reason)
+            log.info("%s %s: skipped (%s)", mesh_label, label, reason)
         else:
-            r = r.for_mesh(mesh.n_vertices)
-            result = execute(_at_k(r, max(ks)), mesh, _progress(r.measure))
+            if ev.k_fraction is not None:  # the k rule refuses a k ≥ n (levels are capped)
+                ev.for_mesh(mesh.n_vertices, mesh.source or mesh.name)
+            at_top = replace(r, evaluation=replace(ev, k=max(ks), k_fraction=None))
+            result = execute(at_top, mesh, _progress(ev.measure))
             scored = result.rows(sorted(set(ks)), projections, measures)
             info = result.basis.info
             rows = []  # one row set per level, also where clipping gives two levels one k
@@ -105,17 +108,17 @@ def bench_job(request: Mapping[str, Any], fractions: Sequence[float], k_min: int
                     if row["k"] == k:
                         rows.append({**row, "status": "ok", "reason": "", "level": fraction,
                                      **{c: row.get(c, info.get(c)) for c in CLUSTER_COLUMNS}})
-            recon = Projector(mesh, result.basis, r.projection).reconstruct(max(ks))
+            recon = Projector(mesh, result.basis, ev.projection).reconstruct(max(ks))
             errors = {"status": "ok", "k": max(ks),
                       "vertex_error": recon.vertex_error.astype(np.float32)}
             if keep_reconstruction:
                 errors["reconstructed"] = recon.reconstructed.astype(np.float32)
-            log.info("%s %s: k = %s, %s = %.6g (%.1f s)", r.mesh_label, r.label, ks, r.measure,
+            log.info("%s %s: k = %s, %s = %.6g (%.1f s)", mesh_label, label, ks, ev.measure,
                      result.mse, result.seconds)
     except ShapeRepError as exc:
         reason = " ".join(str(exc).split())
         rows = [_empty_row(r, "failed", reason, n_vertices)]
-        log.warning("%s %s: failed: %s", r.mesh_label, r.label, reason)
+        log.warning("%s %s: failed: %s", mesh_label, label, reason)
     frame = pd.DataFrame(rows).reindex(columns=BENCH_COLUMNS)
     write_csv(frame, out)
     with atomic_path(errors_out) as tmp, open(tmp, "wb") as fh:
@@ -132,9 +135,3 @@ def _progress(measure: str):
             log.info("%s", step)
 
     return report
-
-
-def _at_k(request: RunRequest, k: int) -> RunRequest:
-    from dataclasses import replace
-
-    return replace(request, k=int(k))

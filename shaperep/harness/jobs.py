@@ -1,8 +1,9 @@
 """The workflow's jobs: prepare a mesh, solve a basis, search α, score, reconstruct the gallop.
 
 Each function is one job (``workflow/scripts/*.py`` only unpack ``snakemake`` and call it). A
-job receives its :class:`~shaperep.harness.request.RunRequest` as a dict (resolved once by
-:mod:`shaperep.harness.plan` when the workflow is planned), does its numerics through
+job receives its :class:`~shaperep.harness.request.RunRequest` as a dict (resolved and checked
+once by :mod:`shaperep.harness.plan` when the workflow is planned; rebuilt here by the trusted
+:meth:`~shaperep.harness.request.RunRequest.from_dict`), does its numerics through
 :mod:`shaperep.harness.run`, and writes its outputs atomically as tidy CSV/JSON/NPZ.
 """
 
@@ -46,9 +47,10 @@ def basis_job(request: Mapping[str, Any], mesh_path: str | Path, out: str | Path
     """One eigenbasis of size k (the mesh's k_max) at a fixed α; every k' ≤ k is served from
     its prefix."""
     mesh = Mesh.load(mesh_path)
-    r = RunRequest.from_dict(request).for_mesh(mesh.n_vertices)
-    log.info("%s %s k=%d params=%s (%s, %s threads)", mesh.name, r.method, r.k,
-             r.params_at(), r.solver, r.threads)
+    r = RunRequest.from_dict(request)
+    log.info("%s %s k=%d params=%s (%s, %s threads)", mesh.name, r.method.name,
+             r.evaluation.for_mesh(mesh.n_vertices).k, r.method.params_at(),
+             r.execution.solver, r.execution.threads)
     basis = solve(r, mesh, progress=lambda step: log.info("%s", step))  # a fit's steps
     basis.save(out)
     log.info("solved in %.1f s (%s), residual %.1e", basis.seconds, basis.solver,
@@ -62,36 +64,39 @@ def alpha_search_job(request: Mapping[str, Any], mesh_path: str | Path,
     """Search α ∈ [0, 1] minimising the request's error at k (as ``shaperep mse --alpha
     auto``); write every sample, α* (JSON) and the search's own exact basis at α*."""
     mesh = Mesh.load(mesh_path)
-    r = RunRequest.from_dict(request).for_mesh(mesh.n_vertices)
+    r = RunRequest.from_dict(request)
+    ev = r.evaluation.for_mesh(mesh.n_vertices)
     start = time.perf_counter()
 
     def progress(sample: AlphaSample) -> None:
-        log.info("%-6s α = %.4f  %s = %.6g  (%.1f s)", sample.stage, sample.alpha, r.measure,
-                 sample.mse, time.perf_counter() - start)
+        log.info("%-6s α = %.4f  %s = %.6g  (%.1f s)", sample.stage, sample.alpha,
+                 ev.measure, sample.mse, time.perf_counter() - start)
 
     result = execute(r, mesh, progress)
     result.basis.save(basis_out)
     if result.reason is not None:  # the method declines this mesh: no samples, no α*
         write_csv(pd.DataFrame([], columns=SAMPLE_COLUMNS), samples_out)
         write_text(alpha_out, json.dumps({
-            "mesh": r.mesh_label or mesh.name, "method": r.label, "k": r.k, "alpha": None,
-            "mse": None, "measure": r.measure, "projection": r.projection,
+            "mesh": r.labels.mesh or mesh.name, "method": r.labels.method, "k": ev.k,
+            "alpha": None, "mse": None, "measure": ev.measure, "projection": ev.projection,
             "status": "skipped", "reason": result.reason}, indent=2) + "\n")
         log.info("skipped: %s", result.reason)
         return float("nan")
     found = result.search
-    frame = pd.DataFrame([{"mesh": r.mesh_label or mesh.name, "method": r.label, "k": r.k,
-                           "measure": r.measure, "projection": r.projection, "alpha": s.alpha,
+    frame = pd.DataFrame([{"mesh": r.labels.mesh or mesh.name, "method": r.labels.method,
+                           "k": ev.k, "measure": ev.measure, "projection": ev.projection,
+                           "alpha": s.alpha,
                            "mse": s.mse, "stage": s.stage, "order": i}
                           for i, s in enumerate(found.samples)], columns=SAMPLE_COLUMNS)
     write_csv(frame, samples_out)
     write_text(alpha_out, json.dumps({
-        "mesh": r.mesh_label or mesh.name, "method": r.label, "k": r.k, "alpha": found.alpha,
-        "mse": found.mse, "measure": r.measure, "projection": r.projection,
+        "mesh": r.labels.mesh or mesh.name, "method": r.labels.method, "k": ev.k,
+        "alpha": found.alpha, "mse": found.mse, "measure": ev.measure,
+        "projection": ev.projection,
         "engine": found.engine, "n_evaluations": found.n_solves, "n_approx": found.n_approx,
         "seconds": result.seconds, "status": "ok", "reason": ""}, indent=2) + "\n")
     log.info("α* = %.4f (%s = %.6g) after %d exact and %d approximate evaluations (%s), "
-             "%.1f s", found.alpha, r.measure, found.mse, found.n_solves, found.n_approx,
+             "%.1f s", found.alpha, ev.measure, found.mse, found.n_solves, found.n_approx,
              found.engine, result.seconds)
     return found.alpha
 
@@ -102,15 +107,15 @@ def score_job(request: Mapping[str, Any], mesh_path: str | Path, basis_path: str
     """Score rows of one cached basis for every k in ``ks`` and the basis's own k, in the
     request's projection and measure and the extra ones."""
     mesh = Mesh.load(mesh_path)
-    r = RunRequest.from_dict(request).for_mesh(mesh.n_vertices)
+    r = RunRequest.from_dict(request)
+    ev = r.evaluation.for_mesh(mesh.n_vertices)
     basis = Eigenbasis.load(basis_path)
-    ks = sorted({policy_k(basis, int(k), r.k_policy) for k in [*ks, r.k]})
-    rows = score_rows(mesh, basis, ks, list(dict.fromkeys([r.projection, *projections])),
-                      list(dict.fromkeys([r.measure, *measures])), method=r.label,
-                      conventions=r.conventions, mesh_label=r.mesh_label or None)
+    ks = sorted({policy_k(basis, int(k), ev.k_policy) for k in [*ks, ev.k]})
+    rows = score_rows(mesh, basis, ks, ev.projections(projections), ev.measures(measures),
+                      **r.labels.columns())
     frame = pd.DataFrame(rows, columns=row_columns(rows))
     write_csv(frame, out)
-    log.info("%s %s: %d rows", r.mesh_label, r.label, len(frame))
+    log.info("%s %s: %d rows", r.labels.mesh, r.labels.method, len(frame))
     return frame
 
 
@@ -129,10 +134,9 @@ def gallop_job(bases: Mapping[str, str], requests: Mapping[str, Mapping[str, Any
         mesh = load_mesh(pose, close_holes=close_holes)
         for key, basis in loaded.items():
             r = RunRequest.from_dict(requests[key])
-            for row in score_rows(mesh, basis, [k],
-                                  list(dict.fromkeys([r.projection, *projections])),
-                                  list(dict.fromkeys([r.measure, *measures])), method=key,
-                                  conventions=r.conventions):
+            for row in score_rows(mesh, basis, [k], r.evaluation.projections(projections),
+                                  r.evaluation.measures(measures), method=key,
+                                  conventions=r.labels.conventions):
                 rows.append({"pose": pose, **row})
         log.info("pose %s done", pose)
     frame = pd.DataFrame(rows, columns=["pose", *row_columns(rows)])

@@ -19,7 +19,7 @@ from functools import cached_property
 from typing import Any
 
 from shaperep import registry
-from shaperep.errors import ShapeRepError
+from shaperep.errors import OptionError, ShapeRepError
 from shaperep.geometry import catalog
 from shaperep.harness.collections import expand
 from shaperep.harness.plan_checks import check_cross_references
@@ -121,10 +121,12 @@ class WorkflowPlan:
                     components=spec.get("components", "refuse"),
                     k_fraction=spec.get("k_fraction"), k_min=int(spec.get("k_min", 1)),
                     xtol=float(self.config.get("alpha_search", {}).get("xtol", 5e-3)),
-                    label=method, mesh_label=mesh,
-                    names={"alpha": f"meshes.{mesh}.alpha.{method} / {where}.alpha",
-                           "params": f"{where}.params", "k": f"meshes.{mesh}.k",
-                           "xtol": "alpha_search.xtol", "k_policy": "k_policy"})
+                    label=method, mesh_label=mesh)
+            except OptionError as exc:  # worded with the config's keys
+                raise PlanError(f"{where} on mesh {mesh!r}: " + exc.worded({
+                    "alpha": f"meshes.{mesh}.alpha.{method} / {where}.alpha",
+                    "params": f"{where}.params", "k": f"meshes.{mesh}.k",
+                    "xtol": "alpha_search.xtol", "k_policy": "k_policy"})) from None
             except ShapeRepError as exc:
                 raise PlanError(f"{where} on mesh {mesh!r}: {exc}") from None
         return self._requests[key]
@@ -136,7 +138,7 @@ class WorkflowPlan:
                             entry["alpha"] if has_alpha else None)
 
     def tag(self, mesh: str, method: str) -> str:
-        return alpha_tag(self.request(mesh, method).alpha)
+        return alpha_tag(self.request(mesh, method).method.alpha)
 
     def basis_path(self, mesh: str, method: str) -> str:
         return f"results/bases/{mesh}/{method}_{self.tag(mesh, method)}.npz"
@@ -144,7 +146,7 @@ class WorkflowPlan:
     def searched(self) -> list[tuple[str, str]]:
         """(mesh, method) pairs with an α search, in config order."""
         return [(m, meth) for m in self.meshes for meth in self.methods
-                if self.request(m, meth).searches_alpha]
+                if self.request(m, meth).method.searches_alpha]
 
     def priority(self, mesh: str, method: str, alpha: Any = "config") -> float:
         """Scheduling priority of the job solving (mesh, method): its expected work in units of
@@ -153,12 +155,12 @@ class WorkflowPlan:
         stay busy to the end. n: the registry's vertex count, else 10·k. Below
         :data:`PRIORITY_MESH`, the mesh jobs' priority (they unblock everything)."""
         request = self.request(mesh, method, alpha)
-        entry = catalog.registry().get(request.mesh)
-        n = entry.vertices if entry is not None else 10 * request.k
-        plugin = registry.get(request.method)
-        solves = SOLVES_FIT if plugin.fitted else SOLVES_SEARCH if request.searches_alpha \
-            else 1
-        return min(solves * n * request.k / 1e6, PRIORITY_MESH - 1)
+        entry, k = catalog.registry().get(request.mesh.spec), request.evaluation.k
+        n = entry.vertices if entry is not None else 10 * k
+        plugin = registry.get(request.method.name)
+        solves = SOLVES_FIT if plugin.fitted else \
+            SOLVES_SEARCH if request.method.searches_alpha else 1
+        return min(solves * n * k / 1e6, PRIORITY_MESH - 1)
 
     def k_of(self, mesh: str) -> int:
         return int(self.all_meshes[mesh]["k"])
@@ -170,12 +172,13 @@ class WorkflowPlan:
 
     def projection_of(self, method: str) -> str:
         """The resolved projection of a method key (it does not depend on the mesh)."""
-        return self.request(next(iter(self.all_meshes)), method, None).projection
+        return self.request(next(iter(self.all_meshes)), method, None).evaluation.projection
 
     @cached_property
     def measure(self) -> str:
         """The resolved measure (the convention bundle's, the same for every request)."""
-        return self.request(next(iter(self.all_meshes)), next(iter(self.methods))).measure
+        first = self.request(next(iter(self.all_meshes)), next(iter(self.methods)))
+        return first.evaluation.measure
 
     def paper_numbers(self, mesh: str) -> dict[str, float]:
         """{method key: the paper's number} of ``mesh`` (config ``paper``)."""
@@ -288,7 +291,7 @@ class WorkflowPlan:
                     if method not in self.methods:
                         raise PlanError(f"{where}.panels: {method!r} is not in methods "
                                         f"({', '.join(self.methods)})")
-                    if curve and not self.request(mesh, method).searches_alpha:
+                    if curve and not self.request(mesh, method).method.searches_alpha:
                         raise PlanError(f"{where}.panels: {panel!r} draws the α curve of "
                                         f"{method!r}, which has no α search on {mesh!r} "
                                         "(alpha: auto)")
@@ -371,7 +374,7 @@ class WorkflowPlan:
 
     def sweep_cases(self) -> list[tuple[str, str, str]]:
         """Distinct (mesh, method key, α tag) bases of the sweep, in plan order."""
-        cases = [(p["mesh"], p["method"], alpha_tag(self.sweep_request(p).alpha))
+        cases = [(p["mesh"], p["method"], alpha_tag(self.sweep_request(p).method.alpha))
                  for p in self.sensitivity_entries]
         return list(dict.fromkeys(cases))
 

@@ -152,7 +152,7 @@ def compute_table(selected: Sequence[Case] | None = None,
         ks = sorted({gap_below(basis.eigenvalues, round(f * case.k)) for f in ks_fraction})
         for row in score_rows(mesh, basis, ks, ["metric", "area-optimal"],
                               ["area", "frobenius"], method=case.method,
-                              conventions=request.conventions, mesh_label=case.label):
+                              conventions=request.labels.conventions, mesh_label=case.label):
             rows.append({**row, "params": json.dumps(case.params, sort_keys=True)})
     frame = pd.DataFrame(rows, columns=KEY_COLUMNS + VALUE_COLUMNS)
     return frame.sort_values(KEY_COLUMNS[:2], kind="stable").reset_index(drop=True)

@@ -1,66 +1,259 @@
-"""One run request: the frozen value every score comes from, built and validated once.
+"""One run request: four small frozen values, one per concern, built and validated once.
 
-A :class:`RunRequest` says which mesh (spec and preparation), which method with which
-parameters, α (a number, ``"auto"`` for the α search, or none), k, the projection and the
-measure, the solver and its threads, and the convention bundle they were resolved from. It is
-built by :meth:`RunRequest.create` — from CLI arguments (:mod:`shaperep.cli`) or a workflow
-config entry (:mod:`shaperep.harness.plan`) — which checks every value and resolves the
-convention once; everything downstream takes it as given. Only what needs the mesh (k ≤ n)
-is checked later, when the mesh is loaded.
+======================  ===================================================================
+piece                   what it says
+======================  ===================================================================
+:class:`MeshPrep`       which mesh (a spec) and how it is prepared before any operator:
+                        ``close_holes``, ``normalise``, ``components``
+:class:`MethodSpec`     which method, its parameters (resolved, without α), α (a number,
+                        ``"auto"`` for the α search, or None) and the search's ``xtol``
+:class:`Evaluation`     how the result is scored: ``k`` (or a k rule), ``projection``,
+                        ``measure``, and ``k_policy`` when k cuts an eigenvalue cluster
+:class:`Execution`      how the numerics run: the eigen ``solver`` and its ``threads``
+:class:`Labels`         what the tables call the method and the mesh, and the convention
+                        bundle the request was resolved from
+======================  ===================================================================
+
+:class:`RunRequest` only composes them. :meth:`RunRequest.create` builds one from a face's
+options (:mod:`shaperep.cli`, :mod:`shaperep.api`, the workflow's
+:mod:`shaperep.harness.plan`): it resolves the convention bundle once and checks every value,
+raising :class:`~shaperep.errors.OptionError` (the field at fault and the problem) that each
+face words in its own spelling; everything downstream takes the request as given. What needs
+the mesh (the k rule, k ≤ n) is :meth:`Evaluation.for_mesh`, once the mesh is loaded.
+
+:meth:`RunRequest.to_dict` is the workflow's ``params:`` form (flat JSON, so a rule's script
+can set ``threads`` by key) and :meth:`RunRequest.from_dict` its trusted inverse: it rebuilds
+the pieces of a request the plan already checked, with no registry look-up and no
+re-validation.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field, replace
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from shaperep import registry
-from shaperep.errors import ShapeRepError
+from shaperep.errors import OptionError
 from shaperep.geometry.mesh import NORMALISATIONS
 from shaperep.geometry.validation import COMPONENT_POLICIES
-from shaperep.harness.conventions import DEFAULT_CONVENTIONS, get_conventions
+from shaperep.harness.conventions import DEFAULT_CONVENTIONS, Conventions, get_conventions
 from shaperep.spectral.alpha import DEFAULT_XTOL
 from shaperep.spectral.eigen import DEFAULT_SOLVER, check_solver
-from shaperep.spectral.projection import MEASURES, PROJECTIONS, check_choice
+from shaperep.spectral.projection import MEASURES, PROJECTIONS
 
-#: How options are named in messages, per origin (a conflict names both options).
-CLI_NAMES = {"alpha": "--alpha", "params": "--param", "k": "--k", "threads": "--threads",
-             "xtol": "--xtol", "k_policy": "--k-policy"}
 #: What to do when k cuts an eigenvalue cluster (the first-k subspace is then not unique):
 #: keep k and warn (the default), extend k to the cluster's end, or shrink it to its start.
 K_POLICIES = ("keep", "extend", "shrink")
 
 
-@dataclass(frozen=True)
-class RunRequest:
-    """Everything that determines one score (see the module docstring).
+def _choice(option: str, kind: str, value: Any, allowed: Iterable[str]) -> str:
+    allowed = tuple(allowed)
+    if value not in allowed:
+        raise OptionError(option, "unknown {kind} {value!r}; choose one of {allowed}",
+                          kind=kind, value=value, allowed=", ".join(allowed))
+    return value
 
-    ``params`` are the method's parameters, fully resolved (defaults, the convention's
-    defaults, then the user's), without ``alpha``; ``alpha`` is a float, ``"auto"`` or
-    ``None`` (the method has no α). ``label`` and ``mesh_label`` name the method and the mesh
-    in tables (default: the method name and the mesh's own name).
+
+def _positive_int(option: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise OptionError(option, "{" + option + "} must be a positive integer, got "
+                          "{value!r}", value=value)
+    return value
+
+
+@dataclass(frozen=True)
+class MeshPrep:
+    """Which mesh and how it is prepared: read and validated, holes closed (``close_holes``),
+    rescaled (``normalise``: ``none``, ``area``, ``bbox``), several components refused or
+    reduced to the largest (``components``). Loaded by :func:`shaperep.harness.run.prepare`.
     """
 
-    mesh: str
-    method: str
-    k: int
-    params: Mapping[str, Any] = field(default_factory=dict)
-    alpha: float | str | None = None
-    projection: str = "metric"
-    measure: str = "area"
-    conventions: str = DEFAULT_CONVENTIONS
-    solver: str = DEFAULT_SOLVER
-    threads: int | None = None  # None: the solver's own default (spectral/eigen.py)
+    spec: str
     close_holes: bool = False
     normalise: str = "none"
     components: str = "refuse"
+
+    @classmethod
+    def create(cls, spec: str, close_holes: bool, normalise: str = "none",
+               components: str = "refuse") -> MeshPrep:
+        return cls(str(spec), bool(close_holes),
+                   _choice("normalise", "normalisation", normalise, NORMALISATIONS),
+                   _choice("components", "components policy", components,
+                           COMPONENT_POLICIES))
+
+
+@dataclass(frozen=True)
+class MethodSpec:
+    """The method (``name``, registered), its parameters fully resolved (declared defaults,
+    the convention's, then the user's) without α, and α: a float, ``"auto"`` (the α search,
+    to relative tolerance ``xtol``) or None (the method has no α)."""
+
+    name: str
+    params: Mapping[str, Any] = field(default_factory=dict)
+    alpha: float | str | None = None
     xtol: float = DEFAULT_XTOL
-    label: str = ""
-    mesh_label: str = ""
+
+    @classmethod
+    def create(cls, plugin: Any, bundle: Conventions, params: Mapping[str, Any] | None,
+               alpha: float | str | None, xtol: float = DEFAULT_XTOL) -> MethodSpec:
+        """Check α against the method (and a second α in ``params``), resolve the
+        parameters; raise OptionError (or the parameter's MethodError)."""
+        params = dict(params or {})
+        if "alpha" in params:
+            if alpha is not None:
+                raise OptionError("alpha", "α given twice: {params} alpha={first} and {alpha} "
+                                  "{second}; give one", first=params["alpha"], second=alpha)
+            alpha = params.pop("alpha")
+        if alpha == "auto" and plugin.fitted:
+            raise OptionError("alpha", "method {method!r} fits its own parameters to the "
+                              "shape; {alpha} auto does not apply", method=plugin.name)
+        if alpha is not None and not plugin.has_alpha:
+            raise OptionError("alpha", "method {method!r} has no α parameter (given {alpha} "
+                              "{value})", method=plugin.name, value=alpha)
+        if alpha is None and plugin.has_alpha:
+            alpha = plugin.parameter("alpha").default
+        if isinstance(alpha, str) and alpha.strip().lower() == "auto":
+            alpha = "auto"
+        elif alpha is not None:
+            alpha = plugin.parameter("alpha").coerce(alpha)
+        resolved = plugin.resolve({**bundle.params_for(plugin), **params,
+                                   **({"alpha": 0.0} if plugin.has_alpha else {})})
+        resolved.pop("alpha", None)
+        if not 0 < float(xtol) < 0.5:
+            raise OptionError("xtol", "{xtol} must be in (0, 0.5), got {value!r}", value=xtol)
+        return cls(plugin.name, resolved, alpha, float(xtol))
+
+    @property
+    def searches_alpha(self) -> bool:
+        return self.alpha == "auto"
+
+    def params_at(self, alpha: float | None = None) -> dict[str, Any]:
+        """The operator's parameters, with α (``alpha``, else the fixed α, if any)."""
+        value = self.alpha if alpha is None else alpha
+        return {**self.params, **({} if value in (None, "auto") else {"alpha": value})}
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """How the result is scored: the first ``k`` basis functions, in ``projection`` and
+    ``measure``; ``k_policy`` (:data:`K_POLICIES`) when k cuts an eigenvalue cluster. With a
+    k rule (``k_fraction``) k is round(k_fraction · n) clipped to [``k_min``, ``k``], applied
+    by :meth:`for_mesh`."""
+
+    k: int
+    projection: str = "metric"
+    measure: str = "area"
+    k_policy: str = "keep"
     k_fraction: float | None = None
     k_min: int = 1
-    k_policy: str = "keep"
+
+    @classmethod
+    def create(cls, plugin: Any, bundle: Conventions, k: int, projection: str | None = None,
+               measure: str | None = None, k_policy: str = "keep",
+               k_fraction: float | None = None, k_min: int = 1) -> Evaluation:
+        """Check k (and its rule), the score's choices against the method (a fitted method
+        fits the score it reports), the k policy; raise OptionError."""
+        k = _positive_int("k", k)
+        projection = _choice("projection", "projection",
+                             projection or bundle.projection_for(plugin), PROJECTIONS)
+        measure = _choice("measure", "measure", measure or bundle.measure, MEASURES)
+        plugin.check_fits(projection, measure)
+        if k_policy not in K_POLICIES:
+            raise OptionError("k_policy", "{k_policy} must be one of {allowed}, got {value!r}",
+                              allowed=", ".join(K_POLICIES), value=k_policy)
+        if k_fraction is not None and not (0 < k_fraction <= 1 and 1 <= k_min <= k):
+            raise OptionError("k_fraction", "{k}: a fraction must be in (0, 1) and min ≤ max, "
+                              "got fraction {fraction}, min {low}, max {high}",
+                              fraction=k_fraction, low=k_min, high=k)
+        if k_fraction is not None and k_fraction >= 1:
+            raise OptionError("k_fraction", "{k}: fraction {fraction} makes k the vertex count "
+                              "n, where every basis reconstructs the mesh exactly (the error "
+                              "is round-off, not a result); use a fraction below 1",
+                              fraction=k_fraction)
+        return cls(k, projection, measure, k_policy,
+                   None if k_fraction is None else float(k_fraction), int(k_min))
+
+    def for_mesh(self, n_vertices: int, where: str = "mesh") -> Evaluation:
+        """This evaluation on a mesh of ``n_vertices`` (``where`` names it in errors): the k
+        rule applied, and k ≤ n checked (OptionError on ``k``)."""
+        if self.k_fraction is None:
+            if self.k > n_vertices:
+                raise OptionError("k", "{where}: k = {value} is larger than the mesh's {n} "
+                                  "vertices", where=where, value=self.k, n=n_vertices)
+            return self
+        k = min(self.k, max(self.k_min, round(self.k_fraction * n_vertices)))
+        if k >= n_vertices:
+            raise OptionError("k_fraction", "k rule (fraction {fraction}, min {low}, max "
+                              "{high}) gives k = {value} for a mesh of {n} vertices: with "
+                              "k ≥ n every basis reconstructs the mesh exactly (round-off, "
+                              "not a result); lower the fraction or min",
+                              fraction=self.k_fraction, low=self.k_min, high=self.k, value=k,
+                              n=n_vertices)
+        return replace(self, k=k, k_fraction=None, k_min=1)
+
+    def projections(self, extra: Iterable[str] = ()) -> list[str]:
+        """The evaluation's projection, then the ``extra`` ones (each once)."""
+        return list(dict.fromkeys([self.projection, *extra]))
+
+    def measures(self, extra: Iterable[str] = ()) -> list[str]:
+        """The evaluation's measure, then the ``extra`` ones (each once)."""
+        return list(dict.fromkeys([self.measure, *extra]))
+
+
+@dataclass(frozen=True)
+class Execution:
+    """How the numerics run: the eigen ``solver`` (:data:`shaperep.spectral.eigen.SOLVERS`)
+    and its CPU budget ``threads`` (None: the solver's own default)."""
+
+    solver: str = DEFAULT_SOLVER
+    threads: int | None = None
+
+    @classmethod
+    def create(cls, solver: str | None = None, threads: int | None = None) -> Execution:
+        return cls(check_solver(solver),
+                   None if threads is None else _positive_int("threads", threads))
+
+
+@dataclass(frozen=True)
+class Labels:
+    """What score rows call the run: the ``method`` column (a workflow's method key, else
+    the method's name), the ``mesh`` column ("" : the mesh's own name) and the
+    ``conventions`` bundle the request was resolved from."""
+
+    method: str
+    mesh: str = ""
+    conventions: str = DEFAULT_CONVENTIONS
+
+    def columns(self) -> dict[str, Any]:
+        """Keyword arguments of :func:`shaperep.harness.rows.score_rows`."""
+        return {"method": self.method, "conventions": self.conventions,
+                "mesh_label": self.mesh or None}
+
+
+#: The flat form's keys (:meth:`RunRequest.to_dict`): key → (piece, the piece's field).
+_FLAT = {"mesh": ("mesh", "spec"), "close_holes": ("mesh", "close_holes"),
+         "normalise": ("mesh", "normalise"), "components": ("mesh", "components"),
+         "method": ("method", "name"), "params": ("method", "params"),
+         "alpha": ("method", "alpha"), "xtol": ("method", "xtol"),
+         **{name: ("evaluation", name) for name in ("k", "projection", "measure", "k_policy",
+                                                    "k_fraction", "k_min")},
+         "solver": ("execution", "solver"), "threads": ("execution", "threads"),
+         "label": ("labels", "method"), "mesh_label": ("labels", "mesh"),
+         "conventions": ("labels", "conventions")}
+_PIECES = {"mesh": MeshPrep, "method": MethodSpec, "evaluation": Evaluation,
+           "execution": Execution, "labels": Labels}
+
+
+@dataclass(frozen=True)
+class RunRequest:
+    """Everything that determines one score, by concern (see the module docstring)."""
+
+    mesh: MeshPrep
+    method: MethodSpec
+    evaluation: Evaluation
+    execution: Execution
+    labels: Labels
 
     @classmethod
     def create(cls, mesh: str, method: str, k: int, *,
@@ -79,106 +272,37 @@ class RunRequest:
                mesh_label: str = "",
                k_fraction: float | None = None,
                k_min: int = 1,
-               k_policy: str = "keep",
-               names: Mapping[str, str] | None = None) -> RunRequest:
-        """Validate every value and resolve the convention bundle; raise ShapeRepError.
-
-        With ``k_fraction`` the basis size is a rule, round(k_fraction · n) clipped to
-        [``k_min``, ``k``], applied once the mesh is loaded (:meth:`for_mesh`).
-
-        ``names`` maps ``alpha``/``params``/``k``/``threads``/``xtol`` to how the caller
-        calls them in messages (default: the CLI options).
-        """
-        names = {**CLI_NAMES, **(names or {})}
+               k_policy: str = "keep") -> RunRequest:
+        """The request of a face's options, checked piece by piece with the convention bundle
+        resolved once. Raises :class:`~shaperep.errors.OptionError` for a bad or conflicting
+        option (the face words it), MethodError for an unknown method or parameter."""
         bundle = get_conventions(conventions)
         plugin = registry.get(method)
-        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-            raise ShapeRepError(f"{names['k']} must be a positive integer, got {k!r}")
-        params = dict(params or {})
-        if "alpha" in params:
-            if alpha is not None:
-                raise ShapeRepError(f"α given twice: {names['params']} alpha="
-                                    f"{params['alpha']} and {names['alpha']} {alpha}; "
-                                    "give one")
-            alpha = params.pop("alpha")
-        if alpha == "auto" and plugin.fitted:
-            raise ShapeRepError(f"method {method!r} fits its own parameters to the shape; "
-                                f"{names['alpha']} auto does not apply")
-        if alpha is not None and not plugin.has_alpha:
-            raise ShapeRepError(f"method {method!r} has no α parameter (given "
-                                f"{names['alpha']} {alpha})")
-        if alpha is None and plugin.has_alpha:
-            alpha = plugin.parameter("alpha").default
-        if alpha is not None and alpha != "auto":
-            if isinstance(alpha, str) and alpha.strip().lower() == "auto":
-                alpha = "auto"
-            else:
-                alpha = plugin.parameter("alpha").coerce(alpha)
-        resolved = plugin.resolve({**bundle.params_for(plugin), **params,
-                                   **({"alpha": 0.0} if plugin.has_alpha else {})})
-        resolved.pop("alpha", None)
-        projection = projection or bundle.projection_for(plugin)
-        measure = measure or bundle.measure
-        check_choice("projection", projection, PROJECTIONS)
-        check_choice("measure", measure, MEASURES)
-        check_choice("normalisation", normalise, NORMALISATIONS)
-        check_choice("components policy", components, COMPONENT_POLICIES)
-        plugin.check_fits(projection, measure)
-        if k_policy not in K_POLICIES:
-            raise ShapeRepError(f"{names['k_policy']} must be one of {', '.join(K_POLICIES)}, "
-                                f"got {k_policy!r}")
-        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
-                                    or threads < 1):
-            raise ShapeRepError(f"{names['threads']} must be a positive integer, got "
-                                f"{threads!r}")
-        if not 0 < float(xtol) < 0.5:
-            raise ShapeRepError(f"{names['xtol']} must be in (0, 0.5), got {xtol!r}")
-        if k_fraction is not None and not (0 < k_fraction <= 1 and 1 <= k_min <= k):
-            raise ShapeRepError(f"{names['k']}: a fraction must be in (0, 1) and min ≤ max, "
-                                f"got fraction {k_fraction}, min {k_min}, max {k}")
-        if k_fraction is not None and k_fraction >= 1:
-            raise ShapeRepError(f"{names['k']}: fraction {k_fraction} makes k the vertex count "
-                                "n, where every basis reconstructs the mesh exactly (the "
-                                "error is round-off, not a result); use a fraction below 1")
-        return cls(mesh=str(mesh), method=method, k=k, params=resolved, alpha=alpha,
-                   projection=projection, measure=measure, conventions=bundle.name,
-                   solver=check_solver(solver), threads=threads,
-                   close_holes=bundle.close_holes if close_holes is None else close_holes,
-                   normalise=normalise, components=components, xtol=float(xtol),
-                   label=label or method, mesh_label=mesh_label,
-                   k_fraction=None if k_fraction is None else float(k_fraction),
-                   k_min=int(k_min), k_policy=k_policy)
-
-    @property
-    def searches_alpha(self) -> bool:
-        return self.alpha == "auto"
-
-    def params_at(self, alpha: float | None = None) -> dict[str, Any]:
-        """The operator's parameters, with α (``alpha``, else the request's fixed α)."""
-        value = self.alpha if alpha is None else alpha
-        return {**self.params, **({} if value in (None, "auto") else {"alpha": value})}
-
-    def with_k(self, k: int) -> RunRequest:
-        return replace(self, k=k)
-
-    def for_mesh(self, n_vertices: int) -> RunRequest:
-        """The request with its k rule applied to a mesh of ``n_vertices`` (no rule: itself)."""
-        if self.k_fraction is None:
-            return self
-        k = min(self.k, max(self.k_min, round(self.k_fraction * n_vertices)))
-        if k >= n_vertices:
-            raise ShapeRepError(f"k rule (fraction {self.k_fraction}, min {self.k_min}, max "
-                                f"{self.k}) gives k = {k} for a mesh of {n_vertices} vertices: "
-                                "with k ≥ n every basis reconstructs the mesh exactly "
-                                "(round-off, not a result); lower the fraction or min")
-        return replace(self, k=k, k_fraction=None, k_min=1)
+        evaluation = Evaluation.create(plugin, bundle, k, projection, measure, k_policy,
+                                       k_fraction, k_min)
+        return cls(mesh=MeshPrep.create(mesh, bundle.close_holes if close_holes is None
+                                        else close_holes, normalise, components),
+                   method=MethodSpec.create(plugin, bundle, params, alpha, xtol),
+                   evaluation=evaluation, execution=Execution.create(solver, threads),
+                   labels=Labels(label or plugin.name, mesh_label, bundle.name))
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-safe form (workflow ``params:``); :meth:`from_dict` inverts it."""
-        out = asdict(self)
-        out["params"] = dict(self.params)
+        """The flat JSON-safe form (the workflow's ``params:``); :meth:`from_dict` inverts
+        it."""
+        out = {key: getattr(getattr(self, piece), name) for key, (piece, name) in _FLAT.items()}
+        out["params"] = dict(out["params"])
         return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> RunRequest:
-        return cls(**{**data, "params": dict(data.get("params", {}))})
+        """The request of a :meth:`to_dict` form, trusted as it is (the plan checked it when
+        the workflow was planned): no registry look-up, no re-validation. A key that is not a
+        request field is refused (a typo in a rule would otherwise pass unseen)."""
+        unknown = sorted(set(data) - set(_FLAT))
+        if unknown:
+            raise KeyError(f"not fields of a run request: {', '.join(unknown)}")
+        parts: dict[str, dict[str, Any]] = {piece: {} for piece in _PIECES}
+        for key, value in data.items():
+            piece, name = _FLAT[key]
+            parts[piece][name] = dict(value) if key == "params" else value
+        return cls(**{piece: _PIECES[piece](**values) for piece, values in parts.items()})

@@ -86,13 +86,11 @@ def variant_score_job(request: Mapping[str, Any], mesh_path: str | Path,
     rows = []
     for normalisation in normalisations:
         scaled = normalise(mesh, normalisation)
-        for row in score_rows(scaled, basis, [basis.k],
-                              list(dict.fromkeys([r.projection, *projections])), [r.measure],
-                              method=r.label, conventions=r.conventions,
-                              mesh_label=r.mesh_label or None):
+        for row in score_rows(scaled, basis, [basis.k], r.evaluation.projections(projections),
+                              [r.evaluation.measure], **r.labels.columns()):
             rows.append({**row, "normalisation": normalisation})
     frame = pd.DataFrame(rows, columns=row_columns(rows) if rows else [*SCORE_COLUMNS,
                                                                        "normalisation"])
     write_csv(frame, out)
-    log.info("%s %s: %d rows", r.mesh_label, r.label, len(frame))
+    log.info("%s %s: %d rows", r.labels.mesh, r.labels.method, len(frame))
     return frame

@@ -46,27 +46,29 @@ def rate_distortion_job(request: Mapping[str, Any], mesh_path: str | Path,
     """Rate and error of every (k, bits) from one cached basis (:mod:`~shaperep.spectral.
     compression`), in the request's projection; the basis's tuned parameters are in the rate."""
     mesh = Mesh.load(mesh_path)
-    r = RunRequest.from_dict(request).for_mesh(mesh.n_vertices)
+    r = RunRequest.from_dict(request)
+    ev, labels = r.evaluation.for_mesh(mesh.n_vertices), r.labels
     basis = Eigenbasis.load(basis_path)
     n_params = int(basis.info.get("n_params", 0))
     params = param_columns(basis.info.get("params", {}))
-    measures = list(dict.fromkeys([r.measure, *measures]))
+    measures = ev.measures(measures)
     rows = []
     points = [] if declined(basis) else rate_distortion(
-        mesh, basis, [*ks, r.k], bits, r.projection, measures, n_params=n_params, band=band)
+        mesh, basis, [*ks, ev.k], bits, ev.projection, measures, n_params=n_params, band=band)
     needs = (NEEDS_CONNECTIVITY if points and rebuilt_from_connectivity(r, mesh)
              else NEEDS_BASIS)
     for p in points:  # a method that declined the mesh has no points
         for measure in measures:
-            rows.append({"mesh": r.mesh_label, "method": r.label, "k": p.k, "bits": p.bits,
-                         "bits_per_vertex": p.bits_per_vertex, "projection": r.projection,
+            rows.append({"mesh": labels.mesh, "method": labels.method, "k": p.k,
+                         "bits": p.bits, "bits_per_vertex": p.bits_per_vertex,
+                         "projection": ev.projection,
                          "measure": measure, "mse": p.errors[measure],
                          "entropy_bits": p.entropy_bits, "side_bits": p.side_bits,
                          "n_params": n_params, "connectivity_bits": 0,
                          "decoder_needs": needs, **params})
     frame = pd.DataFrame(rows, columns=[*RD_COLUMNS, *params])
     write_csv(frame, out)
-    log.info("%s %s: %d rate–distortion points", r.mesh_label, r.label, len(frame))
+    log.info("%s %s: %d rate–distortion points", labels.mesh, labels.method, len(frame))
     return frame
 
 
@@ -78,10 +80,10 @@ def rebuilt_from_connectivity(request: RunRequest, mesh: Mesh) -> bool:
 
     from shaperep import registry
 
-    method = registry.get(request.method)
-    if method.fitted or request.searches_alpha:
+    method = registry.get(request.method.name)
+    if method.fitted or request.method.searches_alpha:
         return False
-    params = request.params_at()
+    params = request.method.params_at()
     moved = mesh.with_vertices(np.random.default_rng(0).normal(size=mesh.vertices.shape))
     a, b = method.build(mesh, **params), method.build(moved, **params)
     return all(abs(x - y).max() == 0 for x, y in zip(a, b, strict=True))
@@ -123,11 +125,13 @@ def invariance_job(request: Mapping[str, Any], mesh_path: str | Path, basis_path
     kinds = ["scaling", "rigid", "equi-affine"]
     pose_mesh = None
     if pose is not None:
-        pose_mesh = load_mesh(pose, close_holes=r.close_holes, components=r.components)
+        pose_mesh = load_mesh(pose, close_holes=r.mesh.close_holes,
+                              components=r.mesh.components)
         kinds.append("isometry")
-    rows = invariance_rows(mesh, r.method, params, k, kinds, pose_mesh, solver=r.solver,
-                           threads=r.threads, mesh_label=r.mesh_label, label=r.label,
-                           fit_for=(r.projection, r.measure))  # a fit for the row's score
+    rows = invariance_rows(mesh, r.method.name, params, k, kinds, pose_mesh,
+                           solver=r.execution.solver, threads=r.execution.threads,
+                           mesh_label=r.labels.mesh, label=r.labels.method,
+                           fit_for=(r.evaluation.projection, r.evaluation.measure))
     fixed = [c for c in INVARIANCE_COLUMNS if c != "params"]
     frame = pd.DataFrame([{**{c: row[c] for c in fixed}, "alpha": row["params"].get("alpha"),
                            **param_columns(row["params"])} for row in rows])
