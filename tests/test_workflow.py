@@ -168,18 +168,20 @@ def test_method_variants_name_a_registry_method():
         "method": "interpolated", "params": {"estimator": "quadric"}, "alpha": "auto"}
     validate(config, str(SCHEMA))
     plan = WorkflowPlan(config)
-    assert plan.request("horse", "interpolated-quadric").params["estimator"] == "quadric"
+    assert plan.request("horse", "interpolated-quadric").method.params["estimator"] == \
+        "quadric"
     assert plan.styles()["interpolated-quadric"]["label"].endswith("[interpolated-quadric]")
 
 
 def test_the_plan_resolves_the_paper_conventions_once():
     plan = WorkflowPlan(load("config.yaml"))
     gl = plan.request("horse", "graph-laplacian")
-    assert gl.params["variant"] == "random-walk" and gl.projection == "unit-columns"
-    assert plan.request("horse", "lbo").projection == "metric"
+    assert gl.method.params["variant"] == "random-walk"
+    assert gl.evaluation.projection == "unit-columns"
+    assert plan.request("horse", "lbo").evaluation.projection == "metric"
     assert plan.measure == "frobenius"
-    assert plan.request("armadillo", "equi-affine").alpha == 0.3  # the mesh's override
-    assert plan.request("horse", "equi-affine").alpha == "auto"
+    assert plan.request("armadillo", "equi-affine").method.alpha == 0.3  # the mesh's override
+    assert plan.request("horse", "equi-affine").method.alpha == "auto"
 
 
 def test_sensitivity_plan_changes_one_choice_at_a_time():
@@ -269,7 +271,7 @@ def test_demo_dag_runs_and_is_then_up_to_date(demo_run, tmp_path):
     plan = WorkflowPlan(load("demo.yaml"))
     pairs = {(m, meth) for m in plan.meshes for meth in plan.methods}
     pairs |= set(plan.collection_pairs())
-    searched = {pair for pair in pairs if plan.request(*pair).searches_alpha}
+    searched = {pair for pair in pairs if plan.request(*pair).method.searches_alpha}
     fixed = pairs - searched
     bases = workdir / "results" / "bases"
     solved = {(p.parent.name, p.stem.rsplit("_", 1)[0]) for p in bases.rglob("*.npz")}
