@@ -8,6 +8,8 @@ prints that line and exits non-zero instead of showing a traceback. An
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 
 class ShapeRepError(Exception):
     """Base class: a clear, one-line, user-facing error."""
@@ -60,13 +62,13 @@ class OptionError(ShapeRepError, ValueError):
         """The message with the bare field names."""
         return self.worded()
 
-    def worded(self, spelling: dict[str, str] | None = None) -> str:
+    def worded(self, spelling: Mapping[str, str] | None = None) -> str:
         """The message with each option named as ``spelling`` says (default: its field)."""
         spelling = spelling or {}
         return self.template.format(**{name: spelling.get(name, name) for name in self.options},
                                     **self.values)
 
-    def spelled(self, spelling: dict[str, str]) -> OptionError:
+    def spelled(self, spelling: Mapping[str, str]) -> OptionError:
         """This error (same field, template and values) worded with ``spelling``."""
         error = OptionError(self.field, self.template, **self.values)
         error.args = (self.worded(spelling),)
