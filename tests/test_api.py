@@ -130,6 +130,11 @@ def test_numpy_integers_are_integers(ball):
      "params keys must be parameter names"),
     (lambda m, b: shaperep.run(m, "interpolated", 10, alpha="half"), TypeError,
      "alpha must be a number in [0, 1] or 'auto'"),
+    # the request's OptionError, worded in this API's spelling (the CLI says --param/--alpha)
+    (lambda m, b: shaperep.run(m, "interpolated", 10, alpha="auto", params={"alpha": 0.2}),
+     ValueError, "α given twice: params= alpha=0.2 and alpha= auto; give one"),
+    (lambda m, b: shaperep.run(m, "lbo", 10, k_policy="grow"), ValueError,
+     "k_policy= must be one of keep, extend, shrink"),
     (lambda m, b: shaperep.run(m, 3, 10), TypeError, "method must be a string"),
     (lambda m, b: shaperep.run(m, "lbo", 10, threads=1.5), TypeError,
      "threads must be an integer"),
