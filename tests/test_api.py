@@ -112,7 +112,8 @@ def test_score_honours_the_conventions_the_basis_was_built_with(ball):
 def test_numpy_integers_are_integers(ball):
     a = shaperep.run(ball, "lbo", k=np.int64(20), threads=np.int32(1))
     b = shaperep.run(ball, "lbo", k=20, threads=1)
-    assert a.mse == b.mse and a.request.k == 20 and type(a.request.k) is int
+    k = a.request.evaluation.k
+    assert a.mse == b.mse and k == 20 and type(k) is int
     basis = shaperep.build_basis(ball, "lbo", np.uint16(20))
     assert shaperep.score(ball, basis, k=np.int64(10)) == shaperep.score(ball, basis, k=10)
 
@@ -129,6 +130,11 @@ def test_numpy_integers_are_integers(ball):
      "params keys must be parameter names"),
     (lambda m, b: shaperep.run(m, "interpolated", 10, alpha="half"), TypeError,
      "alpha must be a number in [0, 1] or 'auto'"),
+    # the request's OptionError, worded in this API's spelling (the CLI says --param/--alpha)
+    (lambda m, b: shaperep.run(m, "interpolated", 10, alpha="auto", params={"alpha": 0.2}),
+     ValueError, "α given twice: params= alpha=0.2 and alpha= auto; give one"),
+    (lambda m, b: shaperep.run(m, "lbo", 10, k_policy="grow"), ValueError,
+     "k_policy= must be one of keep, extend, shrink"),
     (lambda m, b: shaperep.run(m, 3, 10), TypeError, "method must be a string"),
     (lambda m, b: shaperep.run(m, "lbo", 10, threads=1.5), TypeError,
      "threads must be an integer"),
