@@ -67,7 +67,7 @@ def child(solver: str, mesh_name: str, k: int, out: str) -> None:
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
-    from shaperep.spectral.eigen import relative_residuals
+    from shaperep.spectral.checks import relative_residuals
     from shaperep.spectral.engine.reference import default_shift
 
     stiffness, mass = problem(mesh_name)

@@ -9,7 +9,7 @@ import scipy.sparse as sp
 from shaperep import registry
 from shaperep.errors import NumericalError, ShapeRepError
 from shaperep.geometry.sources import load_mesh
-from shaperep.spectral import eigen
+from shaperep.spectral import checks, eigen
 from shaperep.spectral.engine.reference import largest_entry_signs
 from shaperep.spectral.projection import Projector
 
@@ -31,7 +31,7 @@ def baseline(problem):
 
     stiffness, mass = problem
     lam, phi = scipy.linalg.eigh(stiffness.toarray(), mass.toarray(), subset_by_index=[0, 79])
-    return eigen.finalise(stiffness, mass, lam, phi, "dense", 0.0)
+    return checks.finalise(stiffness, mass, lam, phi, "dense", 0.0)
 
 
 def _same_subspace(a, b, mass, k) -> float:
@@ -122,10 +122,10 @@ def test_times_mass_of_a_diagonal_mass_equals_the_sparse_product_bitwise():
     rng = np.random.default_rng(1)
     x = rng.standard_normal((50, 7))
     diagonal = sp.diags(rng.random(50) + 0.1).tocsr()
-    np.testing.assert_array_equal(eigen.times_mass(diagonal, x), diagonal @ x)
+    np.testing.assert_array_equal(checks.times_mass(diagonal, x), diagonal @ x)
     full = diagonal + sp.eye(50, k=1) * 0.01
     full = (full + full.T).tocsr()
-    np.testing.assert_array_equal(eigen.times_mass(full, x), full @ x)
+    np.testing.assert_array_equal(checks.times_mass(full, x), full @ x)
 
 
 @pytest.mark.parametrize("method", [n for n in registry.names() if not registry.get(n).fitted])
@@ -163,10 +163,10 @@ def test_banded_check_bounds_a_far_block_inner_product(problem, baseline):
     stiffness, mass = problem
     lam, phi = baseline.eigenvalues[:60], baseline.eigenvectors[:, :60].copy()
     phi[:, 0] += 1e-9 * phi[:, 59]
-    _, rho = eigen._residuals(stiffness, mass, lam, phi)
+    _, rho = checks._residuals(stiffness, mass, lam, phi)
     true = _gram_deviation(mass, phi)
     assert true >= 0.9e-9
-    bound = eigen.banded_orthonormality(mass, lam, phi, (20, 20, 20), rho)
+    bound = checks.banded_orthonormality(mass, lam, phi, (20, 20, 20), rho)
     assert bound is not None and true <= bound <= 1e3 * true
 
 
@@ -176,7 +176,7 @@ def test_banded_check_falls_back_to_the_gram_matrix(problem, baseline):
     stiffness, mass = problem
     lam, phi = baseline.eigenvalues[:60], baseline.eigenvectors[:, :60].copy()
     phi[:, 0] += 1e-7 * phi[:, 59]
-    checked = eigen.finalise(stiffness, mass, lam, phi, "ldlt", 0.0, blocks=(20, 20, 20))
+    checked = checks.finalise(stiffness, mass, lam, phi, "ldlt", 0.0, blocks=(20, 20, 20))
     assert checked.info["orthonormality_by"] == "gram"
     assert _gram_deviation(mass, checked.eigenvectors) <= 1e-12
 
@@ -187,4 +187,4 @@ def test_engine_basis_is_checked_band_by_band(problem):
     basis = eigen.solve_eigenbasis(stiffness, mass, 80, solver="ldlt", threads=1)
     assert basis.info["engine"]["orthonormality_by"] == "bands"
     true = _gram_deviation(basis.mass, basis.eigenvectors)
-    assert true <= basis.info["certificate"]["orthonormality"] <= eigen.ORTHONORMALITY_TOL
+    assert true <= basis.info["certificate"]["orthonormality"] <= checks.ORTHONORMALITY_TOL

@@ -25,7 +25,7 @@ from conftest import REPO
 from shaperep import registry
 from shaperep.errors import NumericalError
 from shaperep.geometry.sources import load_mesh
-from shaperep.spectral.eigen import relative_residuals
+from shaperep.spectral.checks import relative_residuals
 from shaperep.spectral.engine import factor as fx
 from shaperep.spectral.engine import slicing
 from shaperep.spectral.engine.bands import BandSolver, SlicingError

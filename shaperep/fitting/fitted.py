@@ -16,7 +16,8 @@ from shaperep.fitting.tuning import Family, tune
 from shaperep.geometry.operators import cotan_stiffness, voronoi_areas
 from shaperep.method import FitContext, Fitted
 from shaperep.spectral.basis import Eigenbasis
-from shaperep.spectral.eigen import relative_residuals, solve_eigenbasis
+from shaperep.spectral.checks import relative_residuals
+from shaperep.spectral.eigen import solve_eigenbasis
 from shaperep.spectral.reduced import symmetric
 
 # TUNED_SCORES: the scores a tuned method is fitted for, and the objective :func:`tune`
