@@ -12,9 +12,8 @@ Per repeat, interleaved (load changes hit both alike):
 * ``ours``: the wall time of the whole command ``shaperep basis MESH --method lbo --k K --out
   FILE`` from ``exec`` to exit (interpreter start, imports, reading the mesh, the operator,
   the solve with the default engine and workers, the checks, writing the ``.npz``).
-* ``ours`` again with ``PYTHONDONTWRITEBYTECODE=1`` and an empty cache: what a sandbox that
-  forbids ``__pycache__`` (this one sets it) pays on every start, compiling the package's
-  sources (≈ 0.25 s). The first column is Python's default, the cache warmed by one run.
+``ours`` runs with Python's default bytecode cache (warmed by one run first), whatever the
+calling environment says (this sandbox sets ``PYTHONDONTWRITEBYTECODE=1``).
 
 Reported: best of ``--repeats`` of each, their ratio (goal ≥ 3 on the horse at k = 300), and
 the 1-minute load average before and after. Prints a Markdown row; ``--out`` gets a CSV.
@@ -52,16 +51,11 @@ def baseline(mesh: str, k: int) -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def ours(mesh: str, k: int, bytecode: bool = True) -> float:
-    """Wall time of the whole command. ``bytecode``: Python's default, compiled modules cached
-    in ``__pycache__`` (warmed by the first run); without it (``PYTHONDONTWRITEBYTECODE=1``,
-    as some sandboxes set) every start compiles the package's sources again."""
+def ours(mesh: str, k: int) -> float:
+    """Wall time of the whole command, with Python's default bytecode cache."""
     shaperep = Path(sys.executable).with_name("shaperep")
     env = dict(os.environ)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
-    if not bytecode:
-        env["PYTHONDONTWRITEBYTECODE"] = "1"
-        env["PYTHONPYCACHEPREFIX"] = tempfile.mkdtemp()  # an empty cache: compile everything
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         subprocess.run([str(shaperep), "basis", mesh, "--method", "lbo", "--k", str(k),
@@ -78,12 +72,11 @@ def main() -> None:
     parser.add_argument("--out", default="results/bench", help="directory for process.csv")
     args = parser.parse_args()
     load = [os.getloadavg()[0]]
-    times: dict[str, list[float]] = {"baseline": [], "ours": [], "ours_no_pycache": []}
+    times: dict[str, list[float]] = {"baseline": [], "ours": []}
     ours(args.mesh, args.k)  # warm-up: writes the bytecode cache a user's first run writes
     for _ in range(args.repeats):
         times["baseline"].append(baseline(args.mesh, args.k))
         times["ours"].append(ours(args.mesh, args.k))
-        times["ours_no_pycache"].append(ours(args.mesh, args.k, bytecode=False))
     load.append(os.getloadavg()[0])
     best = {name: min(values) for name, values in times.items()}
     ratio = best["baseline"] / best["ours"]
@@ -91,15 +84,13 @@ def main() -> None:
     with open(Path(args.out) / "process.csv", "w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(["mesh", "k", "baseline_solve_s", "ours_process_s", "ratio",
-                         "ours_no_pycache_s", "load_before", "load_after", "repeats"])
-        writer.writerow([args.mesh, args.k, best["baseline"], best["ours"], ratio,
-                         best["ours_no_pycache"], *load, args.repeats])
-    print("| mesh | k | baseline solve s | `shaperep basis` process s | ratio | "
-          "process s without bytecode cache (ratio) | load |")
-    print("|---|---|---|---|---|---|---|")
+                         "load_before", "load_after", "repeats"])
+        writer.writerow([args.mesh, args.k, best["baseline"], best["ours"], ratio, *load,
+                         args.repeats])
+    print("| mesh | k | baseline solve s | `shaperep basis` process s | ratio | load |")
+    print("|---|---|---|---|---|---|")
     print(f"| {args.mesh} | {args.k} | {best['baseline']:.2f} | {best['ours']:.2f} | "
-          f"**{ratio:.1f}** | {best['ours_no_pycache']:.2f} "
-          f"({best['baseline'] / best['ours_no_pycache']:.1f}) | {load[0]:.1f} → {load[1]:.1f} |")
+          f"**{ratio:.1f}** | {load[0]:.1f} → {load[1]:.1f} |")
 
 
 if __name__ == "__main__":

@@ -47,20 +47,24 @@ def _residuals(stiffness, mass, eigenvalues, eigenvectors,
     in chunks of columns (no n × k temporary)."""
     k = eigenvectors.shape[1]
     diag = diagonal_of(mass)
-    r_norm, s_norm, phi_norm, rho = (np.empty(k) for _ in range(4))
+    inv_diag = 1.0 / diag if diag is not None else None
+    r_sq, s_sq, rho_sq = (np.empty(k) for _ in range(3))
     for start in range(0, k, chunk):
         cols = slice(start, min(start + chunk, k))
         phi = eigenvectors[:, cols]
         s_phi = stiffness @ phi
         r = s_phi - times_mass(mass, phi) * eigenvalues[cols]
-        r_norm[cols] = np.linalg.norm(r, axis=0)
-        s_norm[cols] = np.linalg.norm(s_phi, axis=0)
-        phi_norm[cols] = np.linalg.norm(phi, axis=0)
-        if diag is not None:
-            rho[cols] = np.linalg.norm(r / np.sqrt(diag)[:, None], axis=0)
+        r_sq[cols] = np.einsum("ij,ij->j", r, r)
+        s_sq[cols] = np.einsum("ij,ij->j", s_phi, s_phi)
+        if inv_diag is not None:
+            rho_sq[cols] = np.einsum("ij,ij,i->j", r, r, inv_diag)
+    r_norm, s_norm, rho = np.sqrt(r_sq), np.sqrt(s_sq), np.sqrt(rho_sq)
+    phi_norm = np.ones(k)  # ‖φ‖ enters only the null pairs' backward error
+    null = null_pairs(stiffness, mass, eigenvalues)
+    if null.any():
+        phi_norm[null] = np.linalg.norm(eigenvectors[:, null], axis=0)
     scale = spla.norm(stiffness, 1) * phi_norm
-    relative = np.where(null_pairs(stiffness, mass, eigenvalues), r_norm / scale,
-                        r_norm / np.maximum(s_norm, 1e-300))
+    relative = np.where(null, r_norm / scale, r_norm / np.maximum(s_norm, 1e-300))
     return relative, (rho if diag is not None else None)
 
 

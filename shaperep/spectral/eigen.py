@@ -207,8 +207,10 @@ def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None,
     info = {"certificate": certificate.scaled(ratio).as_info(),
             "engine": {"solver": name, "backend": raw.backend, "repaired": repaired,
                        "orthonormality_by": checked.info["orthonormality_by"]}}
-    return Eigenbasis(checked.eigenvalues * ratio, checked.eigenvectors / math.sqrt(m_scale),
-                      mass, checked.residual, name, seconds, info)
+    vectors = checked.eigenvectors  # the solver's own array: scaled in place (no n × k copy)
+    vectors /= math.sqrt(m_scale)
+    return Eigenbasis(checked.eigenvalues * ratio, vectors, mass, checked.residual, name,
+                      seconds, info)
 
 
 def _certified(stiffness, mass, raw: RawPairs, name: str, seconds: float,
