@@ -1,7 +1,8 @@
-# The paper (Aflalo & Kimmel 2012) as a DAG: meshes → bases → α searches/scores → tables,
-# figures, report. `snakemake --cores 2` runs config/config.yaml (needs the real meshes);
-# `snakemake --cores 2 --configfile config/demo.yaml` runs the offline demo. Every request
-# is resolved and checked once, when the plan is built (workflow/rules/common.smk).
+# The paper (Aflalo & Kimmel 2012) as a DAG: meshes → one job per (mesh, method) (basis or α
+# search, scores, views) → tables, figures, report. `snakemake --cores 2` runs
+# config/config.yaml (needs the real meshes); `snakemake --cores 2 --configfile
+# config/demo.yaml` runs the offline demo. Every request is resolved and checked once, when the
+# plan is built (workflow/rules/common.smk).
 from snakemake.utils import min_version, validate
 
 min_version("9.0")
@@ -22,17 +23,17 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/meshes.smk"
-include: "workflow/rules/bases.smk"
-include: "workflow/rules/mse.smk"
+include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/gallop.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
-include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/views.smk"
 include: "workflow/rules/collections.smk"
+include: "workflow/rules/sensitivity.smk"
 include: "workflow/rules/benchmark.smk"
 
 
 rule all:
     default_target: True
     input:
-        all_outputs(),
+        PLAN.outputs(BENCH),

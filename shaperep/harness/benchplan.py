@@ -157,6 +157,44 @@ class BenchmarkPlan:
         return [f"results/benchmark/interactive/{mesh}.html"
                 for mesh in self.interactive_meshes()]
 
+    def rows(self) -> list[str]:
+        return [self.job_rows(m, meth) for m, meth in self.pairs()]
+
+    def costs(self) -> list[str]:
+        return [self.job_cost(m, meth) for m, meth in self.pairs()]
+
+    @property
+    def title(self) -> str:
+        return f"shaperep benchmark: {self.collection}"
+
+    # ------------------------------------------------------------------ rule params
+    # Each takes Snakemake's wildcards (any object with the attributes).
+
+    def job_request(self, wildcards: Any) -> dict[str, Any]:
+        return self.plan.request(wildcards.mesh, wildcards.method).to_dict()
+
+    def job_priority(self, wildcards: Any) -> float:
+        return self.plan.priority(wildcards.mesh, wildcards.method)
+
+    def job_keep(self, wildcards: Any) -> bool:
+        """Whether the job keeps its reconstruction (for an interactive viewer)."""
+        return self.keeps_reconstruction(wildcards.mesh, wildcards.method)
+
+    def mesh_rows(self, wildcards: Any) -> list[str]:
+        return [self.job_rows(wildcards.mesh, m) for m in self.gallery_methods()]
+
+    def mesh_errors(self, wildcards: Any) -> list[str]:
+        return [self.job_errors(wildcards.mesh, m) for m in self.gallery_methods()]
+
+    def viewer_errors(self, wildcards: Any) -> list[str]:
+        return [self.job_errors(wildcards.mesh, m) for m in self.interactive_methods()]
+
+    def view(self, wildcards: Any) -> dict[str, Any]:
+        """The gallery's view of a mesh: benchmark.view, then its benchmark.views entry."""
+        views = self.spec.get("views") or {}
+        source = self.plan.all_meshes[wildcards.mesh]["source"]
+        return {**(self.spec.get("view") or {}), **views.get(source, {})}
+
     def outputs(self) -> list[str]:
         if not self.enabled:
             return []

@@ -1,7 +1,9 @@
-"""The workflow's jobs: prepare a mesh, solve a basis, search α, score, reconstruct the gallop.
+"""The workflow's jobs: prepare a mesh, evaluate a (mesh, method), a collection mesh, the gallop.
 
-Each function is one job (``workflow/scripts/*.py`` only unpack ``snakemake`` and call it). A
-job receives its :class:`~shaperep.harness.request.RunRequest` as a dict (resolved once by
+:func:`evaluate_job` and :func:`collection_mesh_job` are whole jobs (``workflow/scripts/*.py``
+only unpack ``snakemake`` and call one); they are made of the steps below, each of which writes
+its outputs, so a basis is solved once and read back by its scores and views. A job receives
+its :class:`~shaperep.harness.request.RunRequest` as a dict (resolved once by
 :mod:`shaperep.harness.plan` when the workflow is planned), does its numerics through
 :mod:`shaperep.harness.run`, and writes its outputs atomically as tidy CSV/JSON/NPZ.
 """
@@ -9,6 +11,7 @@ job receives its :class:`~shaperep.harness.request.RunRequest` as a dict (resolv
 from __future__ import annotations
 
 import json
+import tempfile
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -138,3 +141,75 @@ def gallop_job(bases: Mapping[str, str], requests: Mapping[str, Mapping[str, Any
     frame = pd.DataFrame(rows, columns=["pose", *row_columns(rows)])
     write_csv(frame, out)
     return frame
+
+
+def evaluate_job(request: Mapping[str, Any], mesh_path: str | Path, out: Mapping[str, str],
+                 ks: Iterable[int], projections: Sequence[str], measures: Sequence[str],
+                 views: Mapping[str, Mapping[str, Any]]) -> None:
+    """One (mesh, method) of ``meshes:``, from one process: its basis (α searched when ``out``
+    has ``samples`` and ``alpha``: :func:`alpha_search_job`; else :func:`basis_job`), its score
+    rows (:func:`score_job`) and each view of ``views`` with an output: ``rd`` (bits, band:
+    :func:`~shaperep.harness.views.rate_distortion_job`) and ``invariance`` (k, pose:
+    :func:`~shaperep.harness.views.invariance_job`). ``out``: basis, score, samples?, alpha?,
+    rd?, invariance?"""
+    if "samples" in out:
+        alpha_search_job(request, mesh_path, out["samples"], out["alpha"], out["basis"])
+    else:
+        basis_job(request, mesh_path, out["basis"])
+    ks = list(ks)
+    score_job(request, mesh_path, out["basis"], ks, projections, measures, out["score"])
+    if "rd" in out or "invariance" in out:
+        from shaperep.harness import views as view_jobs
+    if "rd" in out:
+        rd = views["rd"]
+        view_jobs.rate_distortion_job(request, mesh_path, out["basis"], ks, rd["bits"],
+                                      measures, rd["band"], out["rd"])
+    if "invariance" in out:
+        inv = views["invariance"]
+        view_jobs.invariance_job(request, mesh_path, out["basis"], inv["k"], inv["pose"],
+                                 out["invariance"])
+
+
+def collection_mesh_job(mesh: str, spec: Mapping[str, Any],
+                        requests: Mapping[str, Mapping[str, Any]], ks: Iterable[int],
+                        projections: Sequence[str], measures: Sequence[str],
+                        out: str | Path) -> pd.DataFrame:
+    """Every method of one collection mesh from one process: the mesh prepared once
+    (:func:`prepare_mesh`), each method's basis solved or α searched, its score rows
+    (:func:`score_job`), all in one table. The mesh and bases are the job's scratch (the
+    leaderboard reads the scores only)."""
+    ks = list(ks)
+    frames = []
+    with tempfile.TemporaryDirectory(prefix="shaperep-") as scratch:
+        folder = Path(scratch)
+        mesh_path = folder / "mesh.npz"
+        prepare_mesh(spec["source"], mesh_path, mesh, spec["close_holes"], spec["components"])
+        for method, request in requests.items():
+            basis = folder / f"{method}.npz"
+            if RunRequest.from_dict(request).searches_alpha:
+                alpha_search_job(request, mesh_path, folder / f"{method}.samples.csv",
+                                 folder / f"{method}.alpha.json", basis)
+            else:
+                basis_job(request, mesh_path, basis)
+            frames.append(score_job(request, mesh_path, basis, ks, projections, measures,
+                                    folder / f"{method}.csv"))
+    frame = pd.concat(frames, ignore_index=True)
+    write_csv(frame, out)
+    return frame
+
+
+def sweep_case_job(request: Mapping[str, Any], mesh_path: str | Path,
+                   basis_path: str | Path | None, projections: Sequence[str],
+                   normalisations: Sequence[str], out: str | Path) -> pd.DataFrame:
+    """One basis of the sensitivity sweep scored under every projection and normalisation
+    (:func:`~shaperep.harness.sensitivity.variant_score_job`): a configured basis
+    (``basis_path``), else one solved here (:func:`basis_job`, the job's scratch)."""
+    from shaperep.harness.sensitivity import variant_score_job
+
+    if basis_path is not None:
+        return variant_score_job(request, mesh_path, basis_path, projections, normalisations,
+                                 out)
+    with tempfile.TemporaryDirectory(prefix="shaperep-") as scratch:
+        basis = Path(scratch) / "basis.npz"
+        basis_job(request, mesh_path, basis)
+        return variant_score_job(request, mesh_path, basis, projections, normalisations, out)

@@ -1,31 +1,39 @@
-"""The workflow's plan: a schema-valid config turned into run requests, checked before any job.
+"""The workflow's plan: a schema-valid config turned into run requests and file names, checked
+before any job.
 
-:class:`WorkflowPlan` is built once when the Snakefile is parsed (``workflow/rules/common.smk``).
-It resolves every (mesh, method) entry of the config into a
-:class:`~shaperep.harness.request.RunRequest` — the convention bundle is resolved here, once —
-and checks everything that can be known before a job runs, raising :class:`PlanError` with the
-offending config key: method names against the registry (built-in and plug-ins), parameters
-and α against each method's declarations, figure panels that name unconfigured meshes or
-methods (or α curves of an unsearched method), ``paper`` entries whose k is not the mesh's k,
-``mse_vs_k`` values above a mesh's k, the gallop's reference and k, the sensitivity sweep's
-references, and (:mod:`~shaperep.harness.plan_checks`) every mesh spec and the invariance
-view's poses. What needs the mesh (k ≤ number of vertices) fails its job with one line.
+:class:`WorkflowPlan` is built once when the Snakefile is parsed (``workflow/rules/common.smk``)
+and is the only reader of the config: the rules take their inputs and ``params`` from its
+methods (those taking ``wildcards`` are called by Snakemake directly). It resolves every
+(mesh, method) entry into a :class:`~shaperep.harness.request.RunRequest` — the convention
+bundle is resolved here, once — with the schema's defaults (:func:`with_defaults`), and checks
+everything that can be known before a job runs, raising :class:`PlanError` with the offending
+config key: method names against the registry, parameters and α against each method's
+declarations, ``paper`` entries, ``mse_vs_k``, the gallop and collections
+(:mod:`~shaperep.harness.plan_checks`, with every mesh spec and the invariance poses), figure
+panels (:mod:`~shaperep.harness.panels`) and the sensitivity sweep
+(:mod:`~shaperep.harness.sweep`). What needs the mesh (k ≤ number of vertices) fails its job
+with one line.
+
+The jobs: one per (mesh, method) of ``meshes:`` (basis or α search, scores and views), one per
+collection mesh (all its methods), then a job per kind of table or figure.
 """
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Mapping
 from functools import cached_property
+from pathlib import Path
 from typing import Any
 
 from shaperep import registry
 from shaperep.errors import ShapeRepError
 from shaperep.geometry import catalog
+from shaperep.harness import plan_checks
 from shaperep.harness.collections import expand
-from shaperep.harness.plan_checks import check_cross_references
+from shaperep.harness.panels import Panels
 from shaperep.harness.request import RunRequest
-from shaperep.harness.sensitivity import sensitivity_plan
-from shaperep.method import fallback_colour
+from shaperep.harness.sweep import Sweep
 
 PRIORITY_MESH = 1000
 """Priority of the mesh jobs: cheap, and every other job waits for one."""
@@ -35,6 +43,8 @@ SOLVES_SEARCH = 8
 SOLVES_FIT = 30
 """Solve-equivalents of a fitted method's fit, for its priority (an order of magnitude:
 tuned-conformal on the centaur took ≈ 70 basis solves' time in the paper run)."""
+SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+"""The config schema of the checkout (its ``default:`` values are the config's defaults)."""
 
 
 class PlanError(ShapeRepError):
@@ -50,12 +60,40 @@ def alpha_tag(alpha: float | str | None) -> str:
     return f"a{float(alpha):.4f}"
 
 
+def tag_alpha(tag: str) -> float | None:
+    """The fixed α of a file-name tag (``none``: None)."""
+    return None if tag == "none" else float(tag[1:])
+
+
+def with_defaults(config: Mapping[str, Any], schema: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of ``config`` with the schema's ``default:`` values filled in, in every object
+    the config has (as Snakemake's ``validate`` does; an absent optional section stays
+    absent unless the schema gives it a default)."""
+    def fill(instance: dict, node: Mapping[str, Any]) -> None:
+        for key, sub in node.get("properties", {}).items():
+            if key not in instance and "default" in sub:
+                instance[key] = copy.deepcopy(sub["default"])
+            if isinstance(instance.get(key), dict):
+                fill(instance[key], sub)
+
+    out = copy.deepcopy(dict(config))
+    fill(out, schema)
+    return out
+
+
+def schema_defaults(config: Mapping[str, Any]) -> dict[str, Any]:
+    """``config`` with the defaults of the checkout's schema (:data:`SCHEMA`)."""
+    import yaml
+
+    return with_defaults(config, yaml.safe_load(SCHEMA.read_text()))
+
+
 class WorkflowPlan:
-    """Requests and file names of one workflow config (see the module docstring)."""
+    """Requests, jobs and file names of one workflow config (see the module docstring)."""
 
     def __init__(self, config: Mapping[str, Any]):
-        self.config = config
-        self.sensitivity = config.get("sensitivity") or {}
+        self.config = config = schema_defaults(config)
+        sensitivity = config.get("sensitivity") or {}
         self.meshes: dict[str, dict] = dict(config.get("meshes") or {})
         self.collections: dict[str, dict] = dict(config.get("collections") or {})
         self.collection_meshes: dict[str, dict] = {}
@@ -65,29 +103,27 @@ class WorkflowPlan:
             except ShapeRepError as exc:
                 raise PlanError(str(exc)) from None
         self.methods: dict[str, dict] = dict(config["methods"])
-        self.all_meshes = {**self.sensitivity.get("meshes", {}), **self.collection_meshes,
+        self.all_meshes = {**sensitivity.get("meshes", {}), **self.collection_meshes,
                            **self.meshes}
-        self.all_methods = {**self.sensitivity.get("methods", {}), **self.methods}
+        self.all_methods = {**sensitivity.get("methods", {}), **self.methods}
         self.gallop = config.get("gallop") or None
-        self.figures: dict[str, dict] = dict(config.get("figures") or {})
-        self.extra_projections = list(config.get("projections", []))
-        self.extra_measures = list(config.get("measures", []))
+        self.extra_projections = list(config["projections"])
+        self.extra_measures = list(config["measures"])
+        self.paper = list(config.get("paper", []))
+        self.beside_paper = dict(config.get("beside_paper") or {})
+        self.rate_distortion = config.get("rate_distortion") or {}
+        self.invariance = config.get("invariance") or {}
         self._requests: dict[tuple[str, str, Any], RunRequest] = {}
-        self._check_methods()
+        plan_checks.check_methods(self, PlanError)
         if not self.all_meshes:
             raise PlanError("meshes: no mesh configured (give meshes or collections)")
-        check_cross_references(config, self.meshes, self.all_meshes, PlanError)
+        plan_checks.check_cross_references(config, self.meshes, self.all_meshes, PlanError)
         for mesh in self.meshes:
             for method in self.methods:
                 self.request(mesh, method)
-        self._check_collections()
-        self._check_mse_vs_k()
-        self._check_gallop()
-        self._check_paper()
-        self._check_figures()
-        self.sensitivity_entries = (sensitivity_plan(self.sensitivity, config.get("paper", []))
-                                    if self.sensitivity else [])
-        self._check_sensitivity()
+        plan_checks.check_plan(self, PlanError)
+        self.panels = Panels(self, PlanError)
+        self.sweep = Sweep(self, PlanError)
 
     # ------------------------------------------------------------------ requests
 
@@ -116,11 +152,11 @@ class WorkflowPlan:
                     spec["source"], plugin.name, int(spec["k"]), params=params, alpha=alpha,
                     conventions=self.config["conventions"], solver=self.config.get("solver"),
                     threads=1,  # one engine worker per job: rules declare threads: 1
-                    k_policy=self.config.get("k_policy", "keep"),
+                    k_policy=self.config["k_policy"],
                     close_holes=bool(spec.get("close_holes", False)),
                     components=spec.get("components", "refuse"),
                     k_fraction=spec.get("k_fraction"), k_min=int(spec.get("k_min", 1)),
-                    xtol=float(self.config.get("alpha_search", {}).get("xtol", 5e-3)),
+                    xtol=float(self.config["alpha_search"]["xtol"]),
                     label=method, mesh_label=mesh,
                     names={"alpha": f"meshes.{mesh}.alpha.{method} / {where}.alpha",
                            "params": f"{where}.params", "k": f"meshes.{mesh}.k",
@@ -129,17 +165,16 @@ class WorkflowPlan:
                 raise PlanError(f"{where} on mesh {mesh!r}: {exc}") from None
         return self._requests[key]
 
-    def sweep_request(self, entry: Mapping[str, Any]) -> RunRequest:
-        """The request of one sensitivity entry: its mesh and method at the quantity's α."""
-        has_alpha = registry.get(self.registry_method(entry["method"])).has_alpha
-        return self.request(entry["mesh"], entry["method"],
-                            entry["alpha"] if has_alpha else None)
-
     def tag(self, mesh: str, method: str) -> str:
         return alpha_tag(self.request(mesh, method).alpha)
 
     def basis_path(self, mesh: str, method: str) -> str:
         return f"results/bases/{mesh}/{method}_{self.tag(mesh, method)}.npz"
+
+    def case_path(self, kind: str, mesh: str, method: str) -> str:
+        """A per-(mesh, method) output of ``meshes:``: ``scores``, ``rd`` or ``invariance``
+        (named by the basis's α tag, as the basis)."""
+        return f"results/{kind}/{mesh}/{method}_{self.tag(mesh, method)}.csv"
 
     def searched(self) -> list[tuple[str, str]]:
         """(mesh, method) pairs with an α search, in config order."""
@@ -163,6 +198,10 @@ class WorkflowPlan:
     def k_of(self, mesh: str) -> int:
         return int(self.all_meshes[mesh]["k"])
 
+    def sizes(self) -> dict[str, int]:
+        """{mesh of ``meshes:``: its k}."""
+        return {m: self.k_of(m) for m in self.meshes}
+
     def mse_vs_k(self, mesh: str) -> list[int]:
         """The k values scored for ``mesh`` (its own ``mse_vs_k``, else the global one)."""
         return [int(k) for k in self.all_meshes[mesh].get("mse_vs_k",
@@ -172,15 +211,24 @@ class WorkflowPlan:
         """The resolved projection of a method key (it does not depend on the mesh)."""
         return self.request(next(iter(self.all_meshes)), method, None).projection
 
+    def projections(self) -> dict[str, str]:
+        return {m: self.projection_of(m) for m in self.methods}
+
     @cached_property
     def measure(self) -> str:
         """The resolved measure (the convention bundle's, the same for every request)."""
         return self.request(next(iter(self.all_meshes)), next(iter(self.methods))).measure
 
+    def measures(self) -> list[str]:
+        """The rows' measures: the conventions' and the extra ones."""
+        return list(dict.fromkeys([self.measure, *self.extra_measures]))
+
     def paper_numbers(self, mesh: str) -> dict[str, float]:
         """{method key: the paper's number} of ``mesh`` (config ``paper``)."""
-        return {p["method"]: float(p["mse"]) for p in self.config.get("paper", [])
-                if p["mesh"] == mesh}
+        return {p["method"]: float(p["mse"]) for p in self.paper if p["mesh"] == mesh}
+
+    def all_paper_numbers(self) -> dict[str, dict[str, float]]:
+        return {m: self.paper_numbers(m) for m in self.meshes}
 
     def collection_methods(self, name: str) -> list[str]:
         """The method keys a collection runs (default: every configured method)."""
@@ -196,190 +244,165 @@ class WorkflowPlan:
                 for mesh in self.collection_members(name)
                 for method in self.collection_methods(name)]
 
-    # ------------------------------------------------------------------ checks
+    # ------------------------------------------------------------------ outputs
 
-    def _check_collections(self) -> None:
-        for name in self.collections:
-            for method in self.collection_methods(name):
-                if method not in self.methods:
-                    raise PlanError(f"collections.{name}.methods: {method!r} is not in methods")
-            clash = set(self.collection_members(name)) & set(self.meshes)
-            if clash:
-                raise PlanError(f"collections.{name}: mesh keys {sorted(clash)} clash with "
-                                "meshes")
-        for mesh, method in self.collection_pairs():
-            self.request(mesh, method)
+    def leaderboard_collections(self, benchmark: Any = None) -> list[str]:
+        """The collections on the leaderboard: all but the benchmark's (``benchmark``: a
+        :class:`~shaperep.harness.benchplan.BenchmarkPlan`; its collection has its own jobs)."""
+        bench = benchmark.collection if benchmark is not None and benchmark.enabled else None
+        return [c for c in self.collections if c != bench]
 
-    def _check_methods(self) -> None:
-        known = registry.names()
-        for section, entries in (("methods", self.methods),
-                                 ("sensitivity.methods", self.sensitivity.get("methods", {}))):
-            for key, entry in entries.items():
-                name = entry.get("method", key)
-                if name not in known:
-                    what = "does not name a registered method" if "method" in entry else \
-                        "is not a registered method; a variant must say which one it runs " \
-                        "(method: NAME)"
-                    raise PlanError(f"{section}.{key}: {name!r} {what} (known: "
-                                    f"{', '.join(known)}; see `shaperep methods`)")
+    def collection_file(self, mesh: str) -> str:
+        """The score rows of every method of one collection mesh (one job)."""
+        return f"results/collections/{self.collection_meshes[mesh]['collection']}/{mesh}.csv"
 
-    def _check_mse_vs_k(self) -> None:
-        for mesh in self.meshes:
-            too_big = [k for k in self.mse_vs_k(mesh) if k > self.k_of(mesh)]
-            if too_big:
-                where = f"meshes.{mesh}.mse_vs_k" if "mse_vs_k" in self.meshes[mesh] \
-                    else "mse_vs_k"
-                raise PlanError(f"{where}: {too_big} exceed meshes.{mesh}.k = "
-                                f"{self.k_of(mesh)} (give {mesh} its own mse_vs_k)")
+    def view_outputs(self, tag: str = "{tag}") -> dict[str, str]:
+        """The views a (mesh, method) job of ``meshes:`` writes beside its scores (file
+        patterns; ``tag``: the α tag or its wildcard)."""
+        kinds = [k for k, on in (("rd", self.rate_distortion), ("invariance", self.invariance))
+                 if on]
+        return {kind: f"results/{kind}/{{mesh}}/{{method}}_{tag}.csv" for kind in kinds}
 
-    def _check_paper(self) -> None:
-        for i, entry in enumerate(self.config.get("paper", [])):
-            where = f"paper[{i}]"
-            mesh, method = entry["mesh"], entry["method"]
-            if mesh == "gallop":
-                if not self.gallop:
-                    raise PlanError(f"{where}: mesh 'gallop' needs a gallop section")
-                if method not in self.gallop["methods"]:
-                    raise PlanError(f"{where}: {method!r} is not in gallop.methods")
-                k = int(self.gallop["k"])
-                if int(entry["k"]) != k:
-                    raise PlanError(f"{where}: k = {entry['k']} but gallop.k = {k}")
-                continue
-            if mesh not in self.meshes:
-                raise PlanError(f"{where}: mesh {mesh!r} is not in meshes "
-                                f"({', '.join(self.meshes)})")
-            if method not in self.methods:
-                raise PlanError(f"{where}: method {method!r} is not in methods "
-                                f"({', '.join(self.methods)})")
-            if int(entry["k"]) != self.k_of(mesh):
-                raise PlanError(f"{where}: k = {entry['k']} but meshes.{mesh}.k = "
-                                f"{self.k_of(mesh)} (the paper's numbers are at the mesh's k)")
-        for key, target in (self.config.get("beside_paper") or {}).items():
-            for name in (key, target):
-                if name not in self.methods:
-                    raise PlanError(f"beside_paper: {name!r} is not in methods")
+    def case_files(self, kind: str) -> list[str]:
+        return [self.case_path(kind, m, meth) for m in self.meshes for meth in self.methods]
 
-    def _check_gallop(self) -> None:
-        if not self.gallop:
-            return
-        ref = self.gallop["reference"]
-        if ref not in self.meshes:
-            raise PlanError(f"gallop.reference: {ref!r} is not in meshes")
-        for method in self.gallop["methods"]:
-            if method not in self.methods:
-                raise PlanError(f"gallop.methods: {method!r} is not in methods")
-        if int(self.gallop["k"]) > self.k_of(ref):
-            raise PlanError(f"gallop.k = {self.gallop['k']} exceeds meshes.{ref}.k = "
-                            f"{self.k_of(ref)}")
-        missing = [s for s in self.gallop["show"] if s not in self.gallop["poses"]]
-        if missing:
-            raise PlanError(f"gallop.show: {missing} are not in gallop.poses")
+    def search_files(self, kind: str) -> list[str]:
+        suffix = {"samples": "samples.csv", "alpha": "alpha.json"}[kind]
+        return [f"results/alpha/{m}/{meth}.{suffix}" for m, meth in self.searched()]
 
-    def _check_figures(self) -> None:
-        for fig, spec in self.figures.items():
-            where = f"figures.{fig}"
-            mesh = spec["mesh"]
-            if mesh not in self.meshes:
-                raise PlanError(f"{where}.mesh: {mesh!r} is not in meshes "
-                                f"({', '.join(self.meshes)})")
-            for panel in spec["panels"]:
-                curve = panel.startswith("curve:")
-                for method in (panel.split(":", 1)[1].split("+") if curve else [panel]):
-                    if method not in self.methods:
-                        raise PlanError(f"{where}.panels: {method!r} is not in methods "
-                                        f"({', '.join(self.methods)})")
-                    if curve and not self.request(mesh, method).searches_alpha:
-                        raise PlanError(f"{where}.panels: {panel!r} draws the α curve of "
-                                        f"{method!r}, which has no α search on {mesh!r} "
-                                        "(alpha: auto)")
+    def table_outputs(self) -> dict[str, str]:
+        """The paper's tables (rule ``tables``), by name."""
+        if not self.meshes:
+            return {}
+        names = ["mse", "mse_vs_k", "alpha_curves", "paper_comparison"]
+        return {n: f"results/tables/{n}.csv" for n in names + (["poses"] if self.gallop
+                                                                else [])}
 
-    def _check_sensitivity(self) -> None:
-        for p in self.sensitivity_entries:
-            where = f"sensitivity ({p['shape']}, {p['quantity']}, {p['choice']}: {p['setting']})"
-            if p["mesh"] not in self.all_meshes:
-                raise PlanError(f"{where}: mesh {p['mesh']!r} is not in meshes or "
-                                "sensitivity.meshes")
-            if p["method"] not in self.all_methods:
-                raise PlanError(f"{where}: method {p['method']!r} is not in methods or "
-                                "sensitivity.methods")
-            self.sweep_request(p)
+    def figure_files(self, kind: str, meshes: list[str] | None = None) -> dict[str, dict]:
+        """{mesh: {png, pdf, caption}} of a per-mesh figure kind (``mse_vs_k``, ``scores``,
+        ``rate_distortion``)."""
+        return {m: {ext: f"results/figures/{kind}_{m}.{suffix}" for ext, suffix in
+                    (("png", "png"), ("pdf", "pdf"), ("caption", "txt"))}
+                for m in (self.meshes if meshes is None else meshes)}
 
-    # ------------------------------------------------------------------ figures
+    def codec_files(self) -> list[str]:
+        """Draco's rate–distortion rows per mesh, when configured and DracoPy is installed
+        (the optional codec extra); without it the figure has the spectral codes only."""
+        from shaperep.spectral.codec import available
 
-    def styles(self) -> dict[str, dict[str, str]]:
-        """Label and colour of every method key, from its method's declaration; a variant
-        key (another key for a registry method) gets its key in the label and its own
-        colour."""
-        out = {}
-        for key in self.all_methods:
-            method = registry.get(self.registry_method(key))
-            if key == method.name:
-                out[key] = {"label": method.display_label, "colour": method.display_colour}
-            else:
-                out[key] = {"label": f"{method.display_label} [{key}]",
-                            "colour": fallback_colour(key)}
-        return out
+        if not self.rate_distortion.get("draco_bits") or not available():
+            return []
+        return [f"results/codec/{m}/draco.csv" for m in self.meshes]
 
-    def figure_panels(self, fig: str) -> list[dict[str, Any]]:
-        """Panel descriptions for a figure: file paths of its bases / α-search outputs and
-        each method's resolved projection."""
-        spec = self.figures[fig]
-        mesh = spec["mesh"]
-        paper = {(p["mesh"], p["method"]): p for p in self.config.get("paper", [])}
-        panels = []
-        for item in spec["panels"]:
-            if item.startswith("curve:"):
-                curves = item.split(":", 1)[1].split("+")  # curve:A+B: α curves on one axes
-                panels.append({"kind": "curve", "method": curves[0], "curves": [
-                    {"method": method,
-                     "samples": f"results/alpha/{mesh}/{method}.samples.csv",
-                     "alpha": f"results/alpha/{mesh}/{method}.alpha.json",
-                     "paper_alpha": paper.get((mesh, method), {}).get("alpha")}
-                    for method in curves]})
-            else:
-                panels.append({"kind": "reconstruction", "method": item,
-                               "basis": self.basis_path(mesh, item),
-                               "projection": self.projection_of(item),
-                               "paper": paper.get((mesh, item), {}).get("mse")})
-        return panels
+    def outputs(self, benchmark: Any = None) -> list[str]:
+        """Every target of ``rule all``, the benchmark's (``benchmark``, a
+        :class:`~shaperep.harness.benchplan.BenchmarkPlan`) included."""
+        files = list(self.table_outputs().values()) + self.panels.outputs()
+        if self.gallop:
+            files += ["results/figures/fig8.png", "results/figures/fig8.pdf"]
+        for kind in ("mse_vs_k", "scores") + (("rate_distortion",) if self.rate_distortion
+                                              else ()):
+            files += [f[ext] for f in self.figure_files(kind).values() for ext in ("png",
+                                                                                   "pdf")]
+        files += [f"results/interactive/{m}.html" for m in self.meshes]
+        if self.rate_distortion:
+            files.append("results/tables/rate_distortion.csv")
+        if self.invariance:
+            files += ["results/tables/invariance.csv", "results/figures/invariance.png"]
+        boards = self.leaderboard_collections(benchmark)
+        if boards:
+            files += ["results/tables/leaderboard.csv", "results/tables/leaderboard.md"]
+            files += [f"results/figures/leaderboard_{c}.png" for c in boards]
+        return files + (benchmark.outputs() if benchmark is not None else [])
 
-    def scale_methods(self, mesh: str) -> list[str]:
-        """Methods drawn in any figure of ``mesh``: their errors set the mesh's colour scale,
-        so all figures of one mesh share it."""
-        drawn = {p for f in self.figures.values() if f["mesh"] == mesh for p in f["panels"]
-                 if not p.startswith("curve:")}
-        return [m for m in self.methods if m in drawn]
+    # ------------------------------------------------------------------ rule params
+    # Each takes Snakemake's wildcards (any object with the attributes).
 
-    def figure_inputs(self, fig: str) -> dict[str, str]:
-        mesh = self.figures[fig]["mesh"]
-        files = {"mesh": f"results/meshes/{mesh}.npz"}
-        for i, method in enumerate(self.scale_methods(mesh)):
-            files[f"scale{i}"] = self.basis_path(mesh, method)
-        for i, p in enumerate(self.figure_panels(fig)):
-            if "basis" in p:
-                files[f"basis{i}"] = p["basis"]
-            for j, curve in enumerate(p.get("curves", [])):
-                files[f"samples{i}_{j}"] = curve["samples"]
-                files[f"alpha{i}_{j}"] = curve["alpha"]
+    def mesh_spec(self, wildcards: Any) -> dict[str, Any]:
+        """How a job loads a mesh (``mesh``, ``collection_mesh``): source, close_holes,
+        components."""
+        entry = self.all_meshes[wildcards.mesh]
+        return {"source": entry["source"], "close_holes": bool(entry.get("close_holes", False)),
+                "components": entry.get("components", "refuse")}
+
+    def job_request(self, wildcards: Any) -> dict[str, Any]:
+        """The request of a (mesh, method) job: at the α of its file-name tag, else as
+        configured (α searched)."""
+        tag = getattr(wildcards, "tag", None)
+        alpha = "config" if tag is None else tag_alpha(tag)
+        return self.request(wildcards.mesh, wildcards.method, alpha).to_dict()
+
+    def job_priority(self, wildcards: Any) -> float:
+        tag = getattr(wildcards, "tag", None)
+        return self.priority(wildcards.mesh, wildcards.method,
+                             "config" if tag is None else tag_alpha(tag))
+
+    def job_ks(self, wildcards: Any) -> list[int]:
+        return self.mse_vs_k(wildcards.mesh)
+
+    def job_views(self, wildcards: Any) -> dict[str, Any]:
+        """The views of a (mesh, method) job of ``meshes:``: rate–distortion's bits and band,
+        invariance's k and the mesh's pose (for the isometry row), as configured."""
+        views = {}
+        if self.rate_distortion:
+            views["rd"] = {key: self.rate_distortion[key] for key in ("bits", "band")}
+        if self.invariance:
+            pose = (self.invariance.get("poses") or {}).get(wildcards.mesh)
+            views["invariance"] = {"k": int(self.invariance["k"]), "pose": pose}
+        return views
+
+    def collection_requests(self, wildcards: Any) -> dict[str, dict[str, Any]]:
+        """{method key: request} of a collection mesh's job."""
+        name = self.collection_meshes[wildcards.mesh]["collection"]
+        return {m: self.request(wildcards.mesh, m).to_dict()
+                for m in self.collection_methods(name)}
+
+    def board_files(self, benchmark: Any = None) -> dict[str, list[str]]:
+        """{collection on the leaderboard: its meshes' score files}."""
+        return {c: [self.collection_file(m) for m in self.collection_members(c)]
+                for c in self.leaderboard_collections(benchmark)}
+
+    def board_inputs(self, benchmark: Any = None) -> list[str]:
+        return [f for files in self.board_files(benchmark).values() for f in files]
+
+    def board_methods(self, benchmark: Any = None) -> dict[str, list[str]]:
+        return {c: self.collection_methods(c) for c in self.leaderboard_collections(benchmark)}
+
+    def board_figures(self, benchmark: Any = None) -> dict[str, dict[str, str]]:
+        """{collection: {png, pdf, caption}} of the leaderboard's figures."""
+        return {c: {ext: f"results/figures/leaderboard_{c}.{suffix}" for ext, suffix in
+                    (("png", "png"), ("pdf", "pdf"), ("caption", "txt"))}
+                for c in self.leaderboard_collections(benchmark)}
+
+    def collection_sources(self) -> dict[str, str]:
+        return {key: entry["source"] for key, entry in self.collection_meshes.items()}
+
+    def paper_methods(self) -> dict[str, list[str]]:
+        """{mesh: the methods the paper gives a number for} (highlighted in figures)."""
+        return {m: list(self.paper_numbers(m)) for m in self.meshes}
+
+    def interactive_inputs(self, wildcards: Any) -> dict[str, str]:
+        files = {"mesh": f"results/meshes/{wildcards.mesh}.npz"}
+        for i, meth in enumerate(self.methods):
+            files[f"basis{i}"] = self.basis_path(wildcards.mesh, meth)
         return files
 
-    def scale_projections(self, fig: str) -> list[str]:
-        """Projections of the colour-scale bases of ``fig`` (inputs scale0, scale1, ...)."""
-        return [self.projection_of(m) for m in self.scale_methods(self.figures[fig]["mesh"])]
+    def interactive_panels(self, wildcards: Any) -> list[dict[str, str]]:
+        """Every configured method's basis on the mesh, with its projection."""
+        return [{"method": meth, "basis": self.basis_path(wildcards.mesh, meth),
+                 "projection": self.projection_of(meth)} for meth in self.methods]
 
-    # ------------------------------------------------------------------ sensitivity
+    def mesh_k(self, wildcards: Any) -> int:
+        return self.k_of(wildcards.mesh)
 
-    def sweep_cases(self) -> list[tuple[str, str, str]]:
-        """Distinct (mesh, method key, α tag) bases of the sweep, in plan order."""
-        cases = [(p["mesh"], p["method"], alpha_tag(self.sweep_request(p).alpha))
-                 for p in self.sensitivity_entries]
-        return list(dict.fromkeys(cases))
+    def gallop_bases(self, wildcards: Any = None) -> dict[str, str]:
+        """Named inputs basis_0, basis_1, ... in the order of gallop.methods."""
+        return {f"basis_{i}": self.basis_path(self.gallop["reference"], meth)
+                for i, meth in enumerate(self.gallop["methods"])}
 
-    def sweep_projections(self) -> list[str]:
-        """Projections scored for every sweep basis: the extra ones and any the sweep names."""
-        named = [p["projection"] for p in self.sensitivity_entries if p["projection"]]
-        return list(dict.fromkeys([*self.extra_projections, *named]))
+    def gallop_requests(self) -> dict[str, dict[str, Any]]:
+        return {meth: self.request(self.gallop["reference"], meth).to_dict()
+                for meth in self.gallop["methods"]} if self.gallop else {}
 
-    def sweep_normalisations(self) -> list[str]:
-        return list(dict.fromkeys(["none", *(p["normalisation"]
-                                             for p in self.sensitivity_entries)]))
+    def gallop_view(self) -> dict[str, Any]:
+        return self.meshes[self.gallop["reference"]].get("view", {}) if self.gallop else {}

@@ -1,6 +1,8 @@
-"""Cross-reference checks of a workflow config that :mod:`shaperep.harness.plan` runs before any
-job (issue 18): every mesh spec names something that exists, and every view names configured
-meshes.
+"""The checks of a workflow config that :mod:`shaperep.harness.plan` runs before any job: every
+method key runs a registered method (:func:`check_methods`); collections, ``mse_vs_k``, the
+gallop and ``paper`` agree with the meshes, methods and k (:func:`check_plan`); and (issue 18,
+:func:`check_cross_references`) every mesh spec names something that exists, and every view
+names configured meshes:
 
 - mesh sources (``meshes``, collections, ``sensitivity.meshes``), the gallop's poses and the
   invariance view's poses: a ``procedural:`` spec that parses, a registry name, or an existing
@@ -9,9 +11,10 @@ meshes.
 - ``invariance.poses``: each key a configured mesh (a pose of a mesh that is not run would
   silently never be used), ``invariance.k`` within the registry's vertex count of each mesh.
 
-Each problem is one :class:`~shaperep.harness.plan.PlanError`-style line naming the config key,
+Each problem is one :class:`~shaperep.harness.plan.PlanError` line naming the config key,
 raised through the ``error`` callable the plan passes in (so this module does not import the
-plan).
+plan). Figure panels and the sweep are checked by :mod:`~shaperep.harness.panels` and
+:mod:`~shaperep.harness.sweep`.
 """
 
 from __future__ import annotations
@@ -82,3 +85,87 @@ def check_cross_references(config: Mapping[str, Any], meshes: Mapping[str, Mappi
         if k is not None and known is not None and int(k) > known.vertices:
             raise error(f"invariance.k = {k} exceeds the {known.vertices} vertices of "
                         f"meshes.{key} ({entry['source']})")
+
+
+def check_methods(plan: Any, error: Callable[[str], Exception]) -> None:
+    """Every method key (``methods``, ``sensitivity.methods``) runs a registered method."""
+    from shaperep import registry
+
+    known = registry.names()
+    variants = (plan.config.get("sensitivity") or {}).get("methods", {})
+    for section, entries in (("methods", plan.methods), ("sensitivity.methods", variants)):
+        for key, entry in entries.items():
+            name = entry.get("method", key)
+            if name not in known:
+                what = "does not name a registered method" if "method" in entry else \
+                    "is not a registered method; a variant must say which one it runs " \
+                    "(method: NAME)"
+                raise error(f"{section}.{key}: {name!r} {what} (known: {', '.join(known)}; "
+                            "see `shaperep methods`)")
+
+
+def check_plan(plan: Any, error: Callable[[str], Exception]) -> None:
+    """The collections, ``mse_vs_k``, the gallop and ``paper`` against the plan's meshes,
+    methods and k."""
+    for name in plan.collections:
+        for method in plan.collection_methods(name):
+            if method not in plan.methods:
+                raise error(f"collections.{name}.methods: {method!r} is not in methods")
+        clash = set(plan.collection_members(name)) & set(plan.meshes)
+        if clash:
+            raise error(f"collections.{name}: mesh keys {sorted(clash)} clash with meshes")
+    for mesh, method in plan.collection_pairs():
+        plan.request(mesh, method)
+    for mesh in plan.meshes:
+        too_big = [k for k in plan.mse_vs_k(mesh) if k > plan.k_of(mesh)]
+        if too_big:
+            where = f"meshes.{mesh}.mse_vs_k" if "mse_vs_k" in plan.meshes[mesh] \
+                else "mse_vs_k"
+            raise error(f"{where}: {too_big} exceed meshes.{mesh}.k = {plan.k_of(mesh)} "
+                        f"(give {mesh} its own mse_vs_k)")
+    _check_gallop(plan, error)
+    _check_paper(plan, error)
+
+
+def _check_gallop(plan: Any, error: Callable[[str], Exception]) -> None:
+    gallop = plan.gallop
+    if not gallop:
+        return
+    ref = gallop["reference"]
+    if ref not in plan.meshes:
+        raise error(f"gallop.reference: {ref!r} is not in meshes")
+    for method in gallop["methods"]:
+        if method not in plan.methods:
+            raise error(f"gallop.methods: {method!r} is not in methods")
+    if int(gallop["k"]) > plan.k_of(ref):
+        raise error(f"gallop.k = {gallop['k']} exceeds meshes.{ref}.k = {plan.k_of(ref)}")
+    missing = [s for s in gallop["show"] if s not in gallop["poses"]]
+    if missing:
+        raise error(f"gallop.show: {missing} are not in gallop.poses")
+
+
+def _check_paper(plan: Any, error: Callable[[str], Exception]) -> None:
+    for i, entry in enumerate(plan.paper):
+        where = f"paper[{i}]"
+        mesh, method = entry["mesh"], entry["method"]
+        if mesh == "gallop":
+            if not plan.gallop:
+                raise error(f"{where}: mesh 'gallop' needs a gallop section")
+            if method not in plan.gallop["methods"]:
+                raise error(f"{where}: {method!r} is not in gallop.methods")
+            k = int(plan.gallop["k"])
+            if int(entry["k"]) != k:
+                raise error(f"{where}: k = {entry['k']} but gallop.k = {k}")
+            continue
+        if mesh not in plan.meshes:
+            raise error(f"{where}: mesh {mesh!r} is not in meshes ({', '.join(plan.meshes)})")
+        if method not in plan.methods:
+            raise error(f"{where}: method {method!r} is not in methods "
+                        f"({', '.join(plan.methods)})")
+        if int(entry["k"]) != plan.k_of(mesh):
+            raise error(f"{where}: k = {entry['k']} but meshes.{mesh}.k = {plan.k_of(mesh)} "
+                        "(the paper's numbers are at the mesh's k)")
+    for key, target in plan.beside_paper.items():
+        for name in (key, target):
+            if name not in plan.methods:
+                raise error(f"beside_paper: {name!r} is not in methods")

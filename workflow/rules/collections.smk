@@ -1,60 +1,65 @@
-# Stage 7 (config `collections`): every (mesh, method) of a collection is an ordinary mesh /
-# basis / α-search / score job; the leaderboard gathers their score rows.
+# Stage 7 (config `collections`): one job per collection mesh (the mesh prepared once, every
+# method of its collection solved or α searched, and scored); the leaderboard gathers their
+# score rows into its tables and a figure per collection, in one job.
 
 
-rule leaderboard:
-    input:
-        collection_score_files(),
+rule collection_mesh:
     output:
-        board=report(
-            "results/tables/leaderboard.csv",
-            caption="../report/leaderboard.rst",
-            category="Leaderboard",
-        ),
-        winners="results/tables/leaderboard_meshes.csv",
-        markdown=report(
-            "results/tables/leaderboard.md",
-            caption="../report/leaderboard.rst",
-            category="Leaderboard",
-        ),
+        "results/collections/{collection}/{mesh}.csv",
     log:
-        "results/logs/tables/leaderboard.log",
+        "results/logs/collections/{collection}/{mesh}.log",
+    benchmark:
+        "results/benchmarks/collections/{collection}/{mesh}.tsv"
     conda:
         "../envs/shaperep.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=4000,
+        runtime=120,
     params:
-        files=collection_files_by_name(),
-        methods=collection_methods(),
-        sources=collection_sources(),
-        labels=method_labels(),
+        spec=PLAN.mesh_spec,
+        requests=PLAN.collection_requests,
+        ks=PLAN.job_ks,
+        projections=PLAN.extra_projections,
+        measures=PLAN.extra_measures,
     script:
-        "../scripts/views.py"
+        "../scripts/collection_mesh.py"
 
 
-rule leaderboard_figure:
-    input:
-        scores=collection_inputs,
-        board="results/tables/leaderboard.csv",
-    output:
-        png=report(
-            "results/figures/leaderboard_{collection}.png",
-            caption="../report/leaderboard_figure.rst",
-            category="Leaderboard",
-        ),
-        pdf="results/figures/leaderboard_{collection}.pdf",
-        caption="results/figures/leaderboard_{collection}.txt",
-    log:
-        "results/logs/figures/leaderboard_{collection}.log",
-    conda:
-        "../envs/shaperep.yaml"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=10,
-    params:
-        styles=method_styles(),
-    script:
-        "../scripts/views.py"
+if BOARDS:
+
+    rule leaderboard:
+        input:
+            PLAN.board_inputs(BENCH),
+        output:
+            board=report(
+                "results/tables/leaderboard.csv",
+                caption="../report/leaderboard.rst",
+                category="Leaderboard",
+            ),
+            winners="results/tables/leaderboard_meshes.csv",
+            markdown=report(
+                "results/tables/leaderboard.md",
+                caption="../report/leaderboard.rst",
+                category="Leaderboard",
+            ),
+            figures=figure_outputs(
+                PLAN.board_figures(BENCH), "../report/leaderboard_figure.rst", "Leaderboard"
+            ),
+        log:
+            "results/logs/tables/leaderboard.log",
+        conda:
+            "../envs/shaperep.yaml"
+        threads: 1
+        resources:
+            mem_mb=2000,
+            runtime=10,
+        params:
+            files=PLAN.board_files(BENCH),
+            methods=PLAN.board_methods(BENCH),
+            sources=PLAN.collection_sources(),
+            labels=PLAN.panels.labels(),
+            figures=PLAN.board_figures(BENCH),
+            styles=PLAN.panels.styles(),
+        script:
+            "../scripts/leaderboard.py"

@@ -1,9 +1,11 @@
-# Stage 5: figures (PNG + PDF under results/figures/), drawn from cached bases and tables.
+# Stage 5: figures (PNG + PDF + caption .txt under results/figures/), drawn from cached bases
+# and tables: one job per paper figure (Figs 1–7, beyond-*: reconstructions share a colour
+# scale per mesh), one job for the error-vs-k and score-bar figures of every mesh.
 
 
 rule figure:
     input:
-        unpack(figure_inputs),
+        unpack(PLAN.panels.inputs),
     output:
         png=report(
             "results/figures/{fig}.png",
@@ -21,69 +23,36 @@ rule figure:
         mem_mb=3000,
         runtime=20,
     params:
-        panels=figure_panels,
-        scale_projections=figure_scale_projections,
-        k=figure_k,
-        view=figure_view,
-        title=figure_title,
+        spec=PLAN.panels.spec,
         measure=PLAN.measure,
-        styles=method_styles(),
+        styles=PLAN.panels.styles(),
     script:
         "../scripts/figure.py"
 
 
-rule mse_vs_k_figure:
-    input:
-        "results/tables/mse_vs_k.csv",
-    output:
-        png=report(
-            "results/figures/mse_vs_k_{mesh}.png",
-            caption="../report/mse_vs_k_figure.rst",
-            category="Figures",
-        ),
-        pdf="results/figures/mse_vs_k_{mesh}.pdf",
-        caption="results/figures/mse_vs_k_{mesh}.txt",
-    log:
-        "results/logs/figures/mse_vs_k_{mesh}.log",
-    conda:
-        "../envs/shaperep.yaml"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=10,
-    params:
-        projections=method_projections(),
-        measure=PLAN.measure,
-        styles=method_styles(),
-    script:
-        "../scripts/mse_vs_k_figure.py"
+if PLAN.meshes:
 
-
-rule gallop_figure:
-    input:
-        unpack(gallop_bases),
-        poses="results/tables/poses.csv",
-    output:
-        png=report(
-            "results/figures/fig8.png",
-            caption="../report/fig8.rst",
-            category="Figures",
-        ),
-        pdf="results/figures/fig8.pdf",
-        caption="results/figures/fig8.txt",
-    log:
-        "results/logs/figures/fig8.log",
-    conda:
-        "../envs/shaperep.yaml"
-    threads: 1
-    resources:
-        mem_mb=3000,
-        runtime=20,
-    params:
-        gallop=GALLOP,
-        projections=method_projections(),
-        view=gallop_view(),
-        measure=PLAN.measure,
-        styles=method_styles(),
-    script:
-        "../scripts/gallop_figure.py"
+    rule mesh_figures:
+        input:
+            mse="results/tables/mse.csv",
+            mse_vs_k="results/tables/mse_vs_k.csv",
+        output:
+            figure_outputs(PLAN.figure_files("mse_vs_k"), "../report/mse_vs_k_figure.rst", "Figures"),
+            figure_outputs(PLAN.figure_files("scores"), "../report/scores_figure.rst", "Views"),
+        log:
+            "results/logs/figures/mesh_figures.log",
+        conda:
+            "../envs/shaperep.yaml"
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
+        params:
+            mse_vs_k=PLAN.figure_files("mse_vs_k"),
+            scores=PLAN.figure_files("scores"),
+            paper=PLAN.all_paper_numbers(),
+            projections=PLAN.projections(),
+            measure=PLAN.measure,
+            styles=PLAN.panels.styles(),
+        script:
+            "../scripts/mesh_figures.py"

@@ -1,4 +1,5 @@
-# Stage 1: load and validate every configured mesh once (registry, file or procedural).
+# Stage 1: load and validate every mesh of `meshes:` and `sensitivity.meshes` once (registry,
+# file or procedural); a collection mesh is prepared inside its own job (collections.smk).
 
 
 rule mesh:
@@ -14,8 +15,6 @@ rule mesh:
         mem_mb=1000,
         runtime=10,
     params:
-        source=mesh_source,
-        close_holes=mesh_close_holes,
-        components=mesh_components,
+        spec=PLAN.mesh_spec,
     script:
         "../scripts/mesh.py"

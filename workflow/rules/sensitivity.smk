@@ -1,46 +1,54 @@
-# Stage 6 (target `sensitivity`, not part of `all`): one reconstruction choice at a time away
-# from the paper's setting. Each sweep basis is an ordinary `basis` job (a configured mesh or a
-# sensitivity mesh, a method key or a sensitivity method variant, α from the quantity), so
-# the paper's bases are reused; `variant_score` scores one basis under every projection and
-# normalisation the sweep names, and the table/figure rules gather them.
+# Stage 8 (target `sensitivity`, not part of `all`): one reconstruction choice at a time away
+# from the paper's setting (shaperep.harness.sweep). `sweep_case` scores one basis (a
+# configured mesh or a sensitivity mesh, a method key or a sensitivity variant, α from the
+# quantity) under every projection and normalisation the sweep names: a configured basis is
+# reused, any other is solved in the job; `sensitivity_summary` makes the table and figure.
 
 
 rule sensitivity:
     input:
-        sensitivity_outputs(),
+        PLAN.sweep.outputs(),
 
 
-rule variant_score:
+rule sweep_case:
     input:
-        mesh="results/meshes/{mesh}.npz",
-        basis="results/bases/{mesh}/{method}_{tag}.npz",
+        unpack(PLAN.sweep.case_inputs),
     output:
         "results/sensitivity/scores/{mesh}/{method}_{tag}.csv",
     log:
         "results/logs/sensitivity/{mesh}/{method}_{tag}.log",
+    benchmark:
+        "results/benchmarks/sensitivity/{mesh}/{method}_{tag}.tsv"
     conda:
         "../envs/shaperep.yaml"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=20,
+        mem_mb=4000,
+        runtime=60,
     params:
-        request=basis_request,
-        projections=PLAN.sweep_projections(),
-        normalisations=PLAN.sweep_normalisations(),
+        request=PLAN.sweep.case_request,
+        projections=PLAN.sweep.projections(),
+        normalisations=PLAN.sweep.normalisations(),
     script:
-        "../scripts/variant_score.py"
+        "../scripts/sweep_case.py"
 
 
-rule sensitivity_table:
+rule sensitivity_summary:
     input:
-        sens_files(),
+        PLAN.sweep.score_files(),
     output:
-        report(
+        table=report(
             "results/tables/sensitivity.csv",
             caption="../report/sensitivity.rst",
             category="Sensitivity",
         ),
+        png=report(
+            "results/figures/sensitivity.png",
+            caption="../report/sensitivity_figure.rst",
+            category="Sensitivity",
+        ),
+        pdf="results/figures/sensitivity.pdf",
+        caption="results/figures/sensitivity.txt",
     log:
         "results/logs/tables/sensitivity.log",
     conda:
@@ -50,29 +58,6 @@ rule sensitivity_table:
         mem_mb=2000,
         runtime=10,
     params:
-        plan=PLAN.sensitivity_entries,
+        entries=PLAN.sweep.entries,
     script:
-        "../scripts/tables.py"
-
-
-rule sensitivity_figure:
-    input:
-        "results/tables/sensitivity.csv",
-    output:
-        png=report(
-            "results/figures/sensitivity.png",
-            caption="../report/sensitivity_figure.rst",
-            category="Sensitivity",
-        ),
-        pdf="results/figures/sensitivity.pdf",
-        caption="results/figures/sensitivity.txt",
-    log:
-        "results/logs/figures/sensitivity.log",
-    conda:
-        "../envs/shaperep.yaml"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=10,
-    script:
-        "../scripts/sensitivity_figure.py"
+        "../scripts/sensitivity_summary.py"

@@ -94,10 +94,12 @@ properties:
   measures:
     type: array
     items: {type: string, enum: [area, frobenius, sum-squared, relative-area]}
+    default: []
     description: measures reported besides the convention's own
   projections:
     type: array
     items: {type: string, enum: [metric, area-optimal, unit-columns]}
+    default: []
     description: projections reported besides the convention's own
   meshes:
     type: object
@@ -113,8 +115,14 @@ properties:
     description: >-
       the α search (shaperep.spectral.alpha) minimises each method's own measure and
       projection; xtol is its tolerance in α
+    default: {}
     properties:
-      xtol: {type: number, exclusiveMinimum: 0, maximum: 0.5}
+      xtol:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+        default: 0.005
+        description: the α search's tolerance in α (shaperep.spectral.alpha.DEFAULT_XTOL)
     additionalProperties: false
   mse_vs_k:
     type: array
@@ -264,7 +272,13 @@ properties:
         type: array
         items: {type: integer, minimum: 1, maximum: 24}
         minItems: 1
-      band: {type: integer, minimum: 1}
+        default: [4, 6, 8, 10, 12]
+        description: bits per quantised coefficient, one rate–distortion point each
+      band:
+        type: integer
+        minimum: 1
+        default: 16
+        description: coefficients per quantisation band (shaperep.spectral.compression)
       draco_bits:
         type: array
         description: Draco quantisation levels (bits per coordinate); needs DracoPy (codec extra)
@@ -274,7 +288,7 @@ properties:
     type: [object, "null"]
     description: invariance view (k pairs; per mesh a pose with the same connectivity)
     properties:
-      k: {type: integer, minimum: 2}
+      k: {type: integer, minimum: 2, default: 50, description: "eigenpairs compared"}
       poses:
         type: object
         additionalProperties: {type: string}

@@ -10,14 +10,15 @@ from shaperep.harness.joblog import job_log
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):
+    spec = sm.params.spec
     mesh = Mesh.load(sm.input.mesh)
-    panels = [dict(p) for p in sm.params.panels]
+    panels = [dict(p) for p in spec["panels"]]
     for i, p in enumerate(panels):  # the α curves of one panel: file paths from the inputs
         p["curves"] = [dict(c, samples=getattr(sm.input, f"samples{i}_{j}"),
                             alpha=getattr(sm.input, f"alpha{i}_{j}"))
                        for j, c in enumerate(p.get("curves", []))]
     scale = [(getattr(sm.input, f"scale{i}"), projection)
-             for i, projection in enumerate(sm.params.scale_projections)]
-    reconstruction_figure(mesh, panels, sm.params.k, sm.params.measure, sm.params.view,
-                          sm.params.title, sm.output.png, sm.output.pdf, sm.output.caption,
-                          sm.params.styles, scale=error_scale(mesh, scale, sm.params.k))
+             for i, projection in enumerate(spec["scale_projections"])]
+    reconstruction_figure(mesh, panels, spec["k"], sm.params.measure, spec["view"],
+                          spec["title"], sm.output.png, sm.output.pdf, sm.output.caption,
+                          sm.params.styles, scale=error_scale(mesh, scale, spec["k"]))

@@ -5,5 +5,6 @@ from shaperep.harness.jobs import prepare_mesh
 
 sm = snakemake  # noqa: F821 (injected by Snakemake)
 with job_log(sm.log[0]):
-    prepare_mesh(sm.params.source, sm.output[0], sm.wildcards.mesh, sm.params.close_holes,
-                 sm.params.components)
+    spec = sm.params.spec
+    prepare_mesh(spec["source"], sm.output[0], sm.wildcards.mesh, spec["close_holes"],
+                 spec["components"])
