@@ -80,7 +80,7 @@ def test_collection_meshes_join_the_plan():
 
 
 def test_two_hundred_meshes_plan_in_a_dry_run(tmp_path):
-    """A 200-file folder: every (mesh, method) is its own job; the dry run plans them all."""
+    """A 200-file folder: every mesh is one job (all its methods); the dry run plans them."""
     folder = tmp_path / "meshes"
     folder.mkdir()
     for i in range(200):
@@ -99,6 +99,7 @@ def test_two_hundred_meshes_plan_in_a_dry_run(tmp_path):
     seconds = time.perf_counter() - start
     assert proc.returncode == 0, proc.stderr[-2000:]
     counts = dict(line.split()[:2] for line in proc.stdout.splitlines()
-                  if line.strip() and line.split()[0] in ("mesh", "basis", "score"))
-    assert counts == {"mesh": "200", "basis": "400", "score": "400"}, proc.stdout
+                  if len(line.split()) == 2 and line.split()[1].isdigit())
+    assert counts == {"collection_mesh": "200", "leaderboard": "1", "all": "1",
+                      "total": "202"}, proc.stdout
     print(f"200-mesh dry run: {seconds:.1f} s")  # recorded in docs/performance.md

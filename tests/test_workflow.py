@@ -169,7 +169,7 @@ def test_method_variants_name_a_registry_method():
     validate(config, str(SCHEMA))
     plan = WorkflowPlan(config)
     assert plan.request("horse", "interpolated-quadric").params["estimator"] == "quadric"
-    assert plan.styles()["interpolated-quadric"]["label"].endswith("[interpolated-quadric]")
+    assert plan.panels.styles()["interpolated-quadric"]["label"].endswith("[interpolated-quadric]")
 
 
 def test_the_plan_resolves_the_paper_conventions_once():
@@ -196,6 +196,50 @@ def test_sensitivity_plan_changes_one_choice_at_a_time():
     assert {p["label"] for p in plan if p["choice"] == "mass matrix"} == {"lbo"}
     centaur = {p["quantity"] for p in plan if p["shape"] == "centaur"}
     assert {"interpolated@0.015", "interpolated@0.47"} <= centaur
+
+
+def test_defaults_come_from_the_schema():
+    """The plan reads a config once, with the schema's defaults: the α search's xtol is the
+    library's, an absent view stays off, a present one gets its defaults."""
+    from shaperep.harness.plan import SCHEMA, with_defaults
+    from shaperep.spectral.alpha import DEFAULT_XTOL
+
+    schema = yaml.safe_load(SCHEMA.read_text())
+    config = load("demo.yaml")
+    for key in ("alpha_search", "rate_distortion", "projections"):
+        config.pop(key)
+    config["invariance"] = {}
+    filled = with_defaults(config, schema)
+    assert filled["alpha_search"]["xtol"] == DEFAULT_XTOL
+    assert "rate_distortion" not in filled and filled["projections"] == []
+    assert filled["invariance"] == {"k": 50}
+    assert "alpha_search" not in config  # the config itself is left as it was
+    plan = WorkflowPlan(config)
+    assert plan.request("barbell", "interpolated").xtol == DEFAULT_XTOL
+    assert plan.view_outputs() == {"invariance":
+                                   "results/invariance/{mesh}/{method}_{tag}.csv"}
+
+
+@pytest.mark.slow  # runs Snakemake: the full tier (tests/conftest.py)
+def test_demo_is_a_job_per_mesh_and_method_not_per_view(tmp_path):
+    """The demo's DAG (issue 19): a mesh job per mesh, one job per (mesh, method) for its basis
+    or α search, scores and views, one per collection mesh, one per figure of `figures:` and
+    interactive page, and one for each kind of table or figure."""
+    result = run(["-n", "--quiet", "rules", "--configfile", "config/demo.yaml"],
+                 workflow_copy(tmp_path))
+    assert result.returncode == 0, result.stderr
+    counts = {line.split()[0]: int(line.split()[1]) for line in result.stdout.splitlines()
+              if len(line.split()) == 2 and line.split()[1].isdigit()}
+    plan = WorkflowPlan(load("demo.yaml"))
+    n_searched = len(plan.searched())
+    assert counts == {
+        "mesh": len(plan.meshes), "alpha_search": n_searched,
+        "evaluate": len(plan.meshes) * len(plan.methods) - n_searched,
+        "collection_mesh": len(plan.collection_meshes), "figure": len(plan.panels.figures),
+        "interactive": len(plan.meshes), "tables": 1, "mesh_figures": 1,
+        "rate_distortion": 1, "invariance": 1, "leaderboard": 1, "all": 1,
+        "total": sum(v for k, v in counts.items() if k != "total")}
+    assert counts["total"] <= 40
 
 
 @pytest.mark.slow  # runs Snakemake: the full tier (tests/conftest.py)
@@ -229,12 +273,12 @@ def test_paper_reproduction_plans(tmp_path):
     workdir = workflow_copy(tmp_path)
     result = run(["-n", "--quiet", "rules"], workdir)
     assert result.returncode == 0, result.stderr
-    for rule in ("alpha_search", "basis", "gallop", "gallop_figure", "paper_comparison_table"):
+    for rule in ("alpha_search", "evaluate", "gallop", "gallop_figure", "tables"):
         assert rule in result.stdout
-    assert "variant_score" not in result.stdout  # the sweep is its own target
+    assert "sweep_case" not in result.stdout  # the sweep is its own target
     sweep = run(["-n", "--quiet", "rules", "--", "sensitivity"], workdir)
     assert sweep.returncode == 0, sweep.stderr
-    for rule in ("basis", "variant_score", "sensitivity_table", "sensitivity_figure"):
+    for rule in ("sweep_case", "sensitivity_summary"):
         assert rule in sweep.stdout
 
 
@@ -265,17 +309,22 @@ def test_demo_dag_runs_and_is_then_up_to_date(demo_run, tmp_path):
     logs = list((workdir / "results" / "logs").rglob("*.log"))
     assert len(logs) >= 20
     assert list((workdir / "results" / "benchmarks").rglob("*.tsv"))
-    # one solve per (mesh, method, α): searched bases come from the α search itself
+    # one job and one solve per (mesh, method) of `meshes:`: searched bases come from the α
+    # search itself; a collection mesh is one job for all its methods (its bases are scratch)
     plan = WorkflowPlan(load("demo.yaml"))
     pairs = {(m, meth) for m in plan.meshes for meth in plan.methods}
-    pairs |= set(plan.collection_pairs())
     searched = {pair for pair in pairs if plan.request(*pair).searches_alpha}
     fixed = pairs - searched
     bases = workdir / "results" / "bases"
     solved = {(p.parent.name, p.stem.rsplit("_", 1)[0]) for p in bases.rglob("*.npz")}
-    assert solved == fixed | searched
-    basis_logs = list((workdir / "results" / "logs" / "bases").rglob("*.log"))
-    assert len(basis_logs) == len(fixed)  # no basis job for a searched (mesh, method)
+    assert solved == pairs
+    logs = workdir / "results" / "logs"
+    assert len(list((logs / "evaluate").rglob("*.log"))) == len(fixed)
+    assert len(list((logs / "alpha").rglob("*.log"))) == len(searched)
+    for mesh in plan.collection_members("shapes"):
+        rows = pd.read_csv(workdir / plan.collection_file(mesh))
+        assert set(rows["method"]) == set(plan.collection_methods("shapes"))
+        assert set(rows["mesh"]) == {mesh}
     for mesh, method in searched:
         star = json.loads((workdir / "results" / "alpha" / mesh / f"{method}.alpha.json")
                           .read_text())
