@@ -6,7 +6,6 @@
 # the α searched at the largest level. Run: snakemake --cores 2 --configfile config/benchmark.yaml
 # Validated by workflow/schemas/config.schema.yaml; results under results/benchmark/.
 conventions: principled   # the α search and fits minimise ∫|S−Ŝ|² da (metric projection)
-eps: 0.01
 solver: null
 measures: [area, frobenius]
 projections: [metric, area-optimal, unit-columns]

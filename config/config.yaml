@@ -5,7 +5,8 @@
 # shaperep.conventions bundle: "paper" = the paper's measure (‖X−X̂‖_F), random-walk graph
 # Laplacian with unit columns; every table also reports the extra measures/projections below.
 conventions: paper
-eps: 0.01            # ε: curvature regularisation (fraction of the median |K|)
+# ε (curvature regularisation, a fraction of the median |K|) is each method's own `eps`
+# parameter: 0.01 by default, the paper's; a method entry may set params: {eps: …}
 solver: null         # eigen solver (null: the package default)
 k_policy: keep       # k cutting an eigenvalue cluster: keep (mark the rows), extend or shrink
 measures: [area]                 # reported besides the convention's measure

@@ -3,7 +3,6 @@
 # bumpy-sphere level 3 (642 V) and barbell level 1 (946 V), k_max = 100.
 # Same structure as config/config.yaml (validated by workflow/schemas/config.schema.yaml).
 conventions: principled
-eps: 0.01
 solver: null
 measures: [area, frobenius]
 projections: [area-optimal]

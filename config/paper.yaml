@@ -6,7 +6,6 @@
 # Needs the real meshes: SHAPEREP_MESH_DIR (a mirror, e.g. ../shared/meshes) or
 # SHAPEREP_ALLOW_DOWNLOAD=1. Validated by workflow/schemas/config.schema.yaml.
 conventions: paper
-eps: 0.01
 solver: null
 measures: [area]
 projections: [area-optimal]

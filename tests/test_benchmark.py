@@ -371,7 +371,6 @@ def test_page_renders_in_headless_chromium(page_file):
 
 TINY = """# a 3-mesh benchmark config (the slow test's), in the config files' own form
 conventions: principled
-eps: 0.01
 solver: null
 measures: [area, frobenius]
 projections: [metric, area-optimal]

@@ -88,7 +88,7 @@ def test_the_paper_config_is_the_full_config_restricted_to_the_paper():
     assert set(paper["methods"]) == {row["method"] for row in paper["paper"]}  # printed ones
     for key, entry in paper["methods"].items():
         assert entry == full["methods"][key]
-    for key in ("conventions", "eps", "meshes", "paper", "alpha_search", "measures",
+    for key in ("conventions", "meshes", "paper", "alpha_search", "measures",
                 "projections", "mse_vs_k"):
         assert paper[key] == full[key], key
     assert {k: v for k, v in paper["gallop"].items() if k != "methods"} == \

@@ -144,8 +144,6 @@ class WorkflowPlan:
             entry, spec = self.all_methods[method], self.all_meshes[mesh]
             plugin = registry.get(self.registry_method(method))
             params = dict(entry.get("params", {}))
-            if "eps" in self.config and "eps" in {p.name for p in plugin.parameters}:
-                params.setdefault("eps", self.config["eps"])
             where = f"methods.{method}"
             try:
                 self._requests[key] = RunRequest.create(

@@ -49,6 +49,8 @@ if BENCH.enabled:
             meshes="results/benchmark/meshes.csv",
         log:
             "results/logs/benchmark/tables.log",
+        benchmark:
+            "results/benchmarks/benchmark/tables.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1
@@ -85,6 +87,8 @@ if BENCH.enabled:
             cost_txt="results/benchmark/figures/cost.txt",
         log:
             "results/logs/benchmark/figures.log",
+        benchmark:
+            "results/benchmarks/benchmark/figures.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1
@@ -132,6 +136,8 @@ if BENCH.enabled:
             "results/benchmark/interactive/{mesh}.html",
         log:
             "results/logs/benchmark/interactive/{mesh}.log",
+        benchmark:
+            "results/benchmarks/benchmark/interactive/{mesh}.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1
@@ -161,6 +167,8 @@ if BENCH.enabled:
             ),
         log:
             "results/logs/benchmark/page.log",
+        benchmark:
+            "results/benchmarks/benchmark/page.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1

@@ -44,10 +44,14 @@ if BOARDS:
                 category="Leaderboard",
             ),
             figures=figure_outputs(
-                PLAN.board_figures(BENCH), "../report/leaderboard_figure.rst", "Leaderboard"
+                PLAN.board_figures(BENCH),
+                "../report/leaderboard_figure.rst",
+                "Leaderboard",
             ),
         log:
             "results/logs/tables/leaderboard.log",
+        benchmark:
+            "results/benchmarks/tables/leaderboard.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1

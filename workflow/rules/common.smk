@@ -38,7 +38,11 @@ def reported(files, category):
 def figure_outputs(files, caption, category):
     """The PNG (in the report), PDF and caption of figures {key: {png, pdf, caption}}."""
     return [
-        in_report(f["png"], caption=caption, category=category) if ext == "png" else f[ext]
+        (
+            in_report(f["png"], caption=caption, category=category)
+            if ext == "png"
+            else f[ext]
+        )
         for f in files.values()
         for ext in ("png", "pdf", "caption")
     ]

@@ -9,9 +9,9 @@ rule evaluate:
     input:
         mesh="results/meshes/{mesh}.npz",
     output:
+        **PLAN.view_outputs(),
         basis="results/bases/{mesh}/{method}_{tag}.npz",
         score="results/scores/{mesh}/{method}_{tag}.csv",
-        **PLAN.view_outputs(),
     log:
         "results/logs/evaluate/{mesh}/{method}_{tag}.log",
     benchmark:
@@ -37,11 +37,11 @@ rule evaluate:
 
 use rule evaluate as alpha_search with:
     output:
+        **PLAN.view_outputs("opt"),
         samples="results/alpha/{mesh}/{method}.samples.csv",
         alpha="results/alpha/{mesh}/{method}.alpha.json",
         basis="results/bases/{mesh}/{method}_opt.npz",
         score="results/scores/{mesh}/{method}_opt.csv",
-        **PLAN.view_outputs("opt"),
     log:
         "results/logs/alpha/{mesh}/{method}.log",
     benchmark:

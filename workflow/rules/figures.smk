@@ -16,6 +16,8 @@ rule figure:
         caption="results/figures/{fig}.txt",
     log:
         "results/logs/figures/{fig}.log",
+    benchmark:
+        "results/benchmarks/figures/{fig}.tsv"
     conda:
         "../envs/shaperep.yaml"
     threads: 1
@@ -37,10 +39,18 @@ if PLAN.meshes:
             mse="results/tables/mse.csv",
             mse_vs_k="results/tables/mse_vs_k.csv",
         output:
-            figure_outputs(PLAN.figure_files("mse_vs_k"), "../report/mse_vs_k_figure.rst", "Figures"),
-            figure_outputs(PLAN.figure_files("scores"), "../report/scores_figure.rst", "Views"),
+            figure_outputs(
+                PLAN.figure_files("mse_vs_k"),
+                "../report/mse_vs_k_figure.rst",
+                "Figures",
+            ),
+            figure_outputs(
+                PLAN.figure_files("scores"), "../report/scores_figure.rst", "Views"
+            ),
         log:
             "results/logs/figures/mesh_figures.log",
+        benchmark:
+            "results/benchmarks/figures/mesh_figures.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1

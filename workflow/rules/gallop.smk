@@ -41,6 +41,8 @@ if PLAN.gallop:
             caption="results/figures/fig8.txt",
         log:
             "results/logs/figures/fig8.log",
+        benchmark:
+            "results/benchmarks/figures/fig8.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1

@@ -7,6 +7,8 @@ rule mesh:
         "results/meshes/{mesh}.npz",
     log:
         "results/logs/meshes/{mesh}.log",
+    benchmark:
+        "results/benchmarks/meshes/{mesh}.tsv"
     priority: PRIORITY_MESH
     conda:
         "../envs/shaperep.yaml"

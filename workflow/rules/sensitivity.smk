@@ -51,6 +51,8 @@ rule sensitivity_summary:
         caption="results/figures/sensitivity.txt",
     log:
         "results/logs/tables/sensitivity.log",
+    benchmark:
+        "results/benchmarks/tables/sensitivity.tsv"
     conda:
         "../envs/shaperep.yaml"
     threads: 1

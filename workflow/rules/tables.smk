@@ -14,6 +14,8 @@ if PLAN.table_outputs():
             **reported(PLAN.table_outputs(), "Tables"),
         log:
             "results/logs/tables/tables.log",
+        benchmark:
+            "results/benchmarks/tables/tables.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1

@@ -16,10 +16,15 @@ if PLAN.rate_distortion:
                 caption="../report/rate_distortion.rst",
                 category="Views",
             ),
-            figures=figure_outputs(PLAN.figure_files("rate_distortion"), "../report/rate_distortion_figure.rst", "Views"
+            figures=figure_outputs(
+                PLAN.figure_files("rate_distortion"),
+                "../report/rate_distortion_figure.rst",
+                "Views",
             ),
         log:
             "results/logs/tables/rate_distortion.log",
+        benchmark:
+            "results/benchmarks/tables/rate_distortion.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1
@@ -76,6 +81,8 @@ if PLAN.invariance:
             caption="results/figures/invariance.txt",
         log:
             "results/logs/tables/invariance.log",
+        benchmark:
+            "results/benchmarks/tables/invariance.tsv"
         conda:
             "../envs/shaperep.yaml"
         threads: 1
@@ -99,6 +106,8 @@ rule interactive:
         ),
     log:
         "results/logs/interactive/{mesh}.log",
+    benchmark:
+        "results/benchmarks/interactive/{mesh}.tsv"
     conda:
         "../envs/shaperep.yaml"
     threads: 1

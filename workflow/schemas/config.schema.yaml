@@ -72,13 +72,6 @@ properties:
     type: string
     enum: [principled, paper]
     description: shaperep.conventions bundle (measure, projection, graph-Laplacian variant)
-  eps:
-    type: number
-    exclusiveMinimum: 0
-    maximum: 10
-    description: >-
-      ε, curvature regularisation as a fraction of the median |K|, for every method that
-      declares eps (a method's own params.eps wins)
   solver:
     type: [string, "null"]
     enum: [ldlt, arpack, dense, null]
