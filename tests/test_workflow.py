@@ -201,7 +201,7 @@ def test_sensitivity_plan_changes_one_choice_at_a_time():
 def test_defaults_come_from_the_schema():
     """The plan reads a config once, with the schema's defaults: the α search's xtol is the
     library's, an absent view stays off, a present one gets its defaults."""
-    from shaperep.harness.plan import SCHEMA, with_defaults
+    from shaperep.harness.plan_checks import SCHEMA, with_defaults
     from shaperep.spectral.alpha import DEFAULT_XTOL
 
     schema = yaml.safe_load(SCHEMA.read_text())

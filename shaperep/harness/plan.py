@@ -5,7 +5,8 @@ before any job.
 and is the only reader of the config: the rules take their inputs and ``params`` from its
 methods (those taking ``wildcards`` are called by Snakemake directly). It resolves every
 (mesh, method) entry into a :class:`~shaperep.harness.request.RunRequest` — the convention
-bundle is resolved here, once — with the schema's defaults (:func:`with_defaults`), and checks
+bundle is resolved here, once — with the schema's defaults
+(:func:`~shaperep.harness.plan_checks.with_defaults`), and checks
 everything that can be known before a job runs, raising :class:`PlanError` with the offending
 config key: method names against the registry, parameters and α against each method's
 declarations, ``paper`` entries, ``mse_vs_k``, the gallop and collections
@@ -20,10 +21,8 @@ collection mesh (all its methods), then a job per kind of table or figure.
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Mapping
 from functools import cached_property
-from pathlib import Path
 from typing import Any
 
 from shaperep import registry
@@ -43,8 +42,6 @@ SOLVES_SEARCH = 8
 SOLVES_FIT = 30
 """Solve-equivalents of a fitted method's fit, for its priority (an order of magnitude:
 tuned-conformal on the centaur took ≈ 70 basis solves' time in the paper run)."""
-SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
-"""The config schema of the checkout (its ``default:`` values are the config's defaults)."""
 
 
 class PlanError(ShapeRepError):
@@ -65,34 +62,11 @@ def tag_alpha(tag: str) -> float | None:
     return None if tag == "none" else float(tag[1:])
 
 
-def with_defaults(config: Mapping[str, Any], schema: Mapping[str, Any]) -> dict[str, Any]:
-    """A copy of ``config`` with the schema's ``default:`` values filled in, in every object
-    the config has (as Snakemake's ``validate`` does; an absent optional section stays
-    absent unless the schema gives it a default)."""
-    def fill(instance: dict, node: Mapping[str, Any]) -> None:
-        for key, sub in node.get("properties", {}).items():
-            if key not in instance and "default" in sub:
-                instance[key] = copy.deepcopy(sub["default"])
-            if isinstance(instance.get(key), dict):
-                fill(instance[key], sub)
-
-    out = copy.deepcopy(dict(config))
-    fill(out, schema)
-    return out
-
-
-def schema_defaults(config: Mapping[str, Any]) -> dict[str, Any]:
-    """``config`` with the defaults of the checkout's schema (:data:`SCHEMA`)."""
-    import yaml
-
-    return with_defaults(config, yaml.safe_load(SCHEMA.read_text()))
-
-
 class WorkflowPlan:
     """Requests, jobs and file names of one workflow config (see the module docstring)."""
 
     def __init__(self, config: Mapping[str, Any]):
-        self.config = config = schema_defaults(config)
+        self.config = config = plan_checks.schema_defaults(config)
         sensitivity = config.get("sensitivity") or {}
         self.meshes: dict[str, dict] = dict(config.get("meshes") or {})
         self.collections: dict[str, dict] = dict(config.get("collections") or {})

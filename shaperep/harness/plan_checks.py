@@ -11,7 +11,8 @@ names configured meshes:
 - ``invariance.poses``: each key a configured mesh (a pose of a mesh that is not run would
   silently never be used), ``invariance.k`` within the registry's vertex count of each mesh.
 
-Each problem is one :class:`~shaperep.harness.plan.PlanError` line naming the config key,
+The config is read with the defaults of its schema (:func:`schema_defaults`). Each problem is
+one :class:`~shaperep.harness.plan.PlanError` line naming the config key,
 raised through the ``error`` callable the plan passes in (so this module does not import the
 plan). Figure panels and the sweep are checked by :mod:`~shaperep.harness.panels` and
 :mod:`~shaperep.harness.sweep`.
@@ -19,6 +20,7 @@ plan). Figure panels and the sweep are checked by :mod:`~shaperep.harness.panels
 
 from __future__ import annotations
 
+import copy
 import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -29,8 +31,33 @@ from shaperep.geometry import catalog, procedural
 from shaperep.geometry.readers import MESH_EXTENSIONS
 from shaperep.geometry.sources import PROCEDURAL_PREFIX
 
+SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+"""The config schema of the checkout (its ``default:`` values are the config's defaults)."""
 OUTPUT_FOLDER = "results"
 """Where the workflow writes (relative to the working directory, as in the Snakefile)."""
+
+
+def with_defaults(config: Mapping[str, Any], schema: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of ``config`` with the schema's ``default:`` values filled in, in every object
+    the config has (as Snakemake's ``validate`` does; an absent optional section stays
+    absent unless the schema gives it a default)."""
+    def fill(instance: dict, node: Mapping[str, Any]) -> None:
+        for key, sub in node.get("properties", {}).items():
+            if key not in instance and "default" in sub:
+                instance[key] = copy.deepcopy(sub["default"])
+            if isinstance(instance.get(key), dict):
+                fill(instance[key], sub)
+
+    out = copy.deepcopy(dict(config))
+    fill(out, schema)
+    return out
+
+
+def schema_defaults(config: Mapping[str, Any]) -> dict[str, Any]:
+    """``config`` with the defaults of the checkout's schema (:data:`SCHEMA`)."""
+    import yaml
+
+    return with_defaults(config, yaml.safe_load(SCHEMA.read_text()))
 
 
 def spec_problem(spec: str) -> str | None:
