@@ -15,16 +15,22 @@ default-resources:
   # slurm_account: "my_account"
   # slurm_partition: "standard"
 set-threads:
-  basis: 2
+  evaluate: 2
   alpha_search: 2
+  collection_mesh: 2
   bench_job: 2
 set-resources:
-  basis:
+  # one (mesh, method): its basis (or α search), scores and views
+  evaluate:
     mem_mb: 8000
     runtime: 120
   alpha_search:
     mem_mb: 8000
     runtime: 720
+  # one collection mesh: every method of its collection
+  collection_mesh:
+    mem_mb: 8000
+    runtime: 240
   gallop:
     mem_mb: 4000
     runtime: 60
