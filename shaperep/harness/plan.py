@@ -250,12 +250,12 @@ class WorkflowPlan:
         return {n: f"results/tables/{n}.csv" for n in names + (["poses"] if self.gallop
                                                                 else [])}
 
-    def figure_files(self, kind: str, meshes: list[str] | None = None) -> dict[str, dict]:
+    def figure_files(self, kind: str) -> dict[str, dict]:
         """{mesh: {png, pdf, caption}} of a per-mesh figure kind (``mse_vs_k``, ``scores``,
         ``rate_distortion``)."""
         return {m: {ext: f"results/figures/{kind}_{m}.{suffix}" for ext, suffix in
                     (("png", "png"), ("pdf", "pdf"), ("caption", "txt"))}
-                for m in (self.meshes if meshes is None else meshes)}
+                for m in self.meshes}
 
     def codec_files(self) -> list[str]:
         """Draco's rate–distortion rows per mesh, when configured and DracoPy is installed
@@ -286,6 +286,30 @@ class WorkflowPlan:
             files += ["results/tables/leaderboard.csv", "results/tables/leaderboard.md"]
             files += [f"results/figures/leaderboard_{c}.png" for c in boards]
         return files + (benchmark.outputs() if benchmark is not None else [])
+
+    def board_files(self, benchmark: Any = None) -> dict[str, list[str]]:
+        """{collection on the leaderboard: its meshes' score files}."""
+        return {c: [self.collection_file(m) for m in self.collection_members(c)]
+                for c in self.leaderboard_collections(benchmark)}
+
+    def board_inputs(self, benchmark: Any = None) -> list[str]:
+        return [f for files in self.board_files(benchmark).values() for f in files]
+
+    def board_methods(self, benchmark: Any = None) -> dict[str, list[str]]:
+        return {c: self.collection_methods(c) for c in self.leaderboard_collections(benchmark)}
+
+    def board_figures(self, benchmark: Any = None) -> dict[str, dict[str, str]]:
+        """{collection: {png, pdf, caption}} of the leaderboard's figures."""
+        return {c: {ext: f"results/figures/leaderboard_{c}.{suffix}" for ext, suffix in
+                    (("png", "png"), ("pdf", "pdf"), ("caption", "txt"))}
+                for c in self.leaderboard_collections(benchmark)}
+
+    def collection_sources(self) -> dict[str, str]:
+        return {key: entry["source"] for key, entry in self.collection_meshes.items()}
+
+    def paper_methods(self) -> dict[str, list[str]]:
+        """{mesh: the methods the paper gives a number for} (highlighted in figures)."""
+        return {m: list(self.paper_numbers(m)) for m in self.meshes}
 
     # ------------------------------------------------------------------ rule params
     # Each takes Snakemake's wildcards (any object with the attributes).
@@ -328,30 +352,6 @@ class WorkflowPlan:
         name = self.collection_meshes[wildcards.mesh]["collection"]
         return {m: self.request(wildcards.mesh, m).to_dict()
                 for m in self.collection_methods(name)}
-
-    def board_files(self, benchmark: Any = None) -> dict[str, list[str]]:
-        """{collection on the leaderboard: its meshes' score files}."""
-        return {c: [self.collection_file(m) for m in self.collection_members(c)]
-                for c in self.leaderboard_collections(benchmark)}
-
-    def board_inputs(self, benchmark: Any = None) -> list[str]:
-        return [f for files in self.board_files(benchmark).values() for f in files]
-
-    def board_methods(self, benchmark: Any = None) -> dict[str, list[str]]:
-        return {c: self.collection_methods(c) for c in self.leaderboard_collections(benchmark)}
-
-    def board_figures(self, benchmark: Any = None) -> dict[str, dict[str, str]]:
-        """{collection: {png, pdf, caption}} of the leaderboard's figures."""
-        return {c: {ext: f"results/figures/leaderboard_{c}.{suffix}" for ext, suffix in
-                    (("png", "png"), ("pdf", "pdf"), ("caption", "txt"))}
-                for c in self.leaderboard_collections(benchmark)}
-
-    def collection_sources(self) -> dict[str, str]:
-        return {key: entry["source"] for key, entry in self.collection_meshes.items()}
-
-    def paper_methods(self) -> dict[str, list[str]]:
-        """{mesh: the methods the paper gives a number for} (highlighted in figures)."""
-        return {m: list(self.paper_numbers(m)) for m in self.meshes}
 
     def interactive_inputs(self, wildcards: Any) -> dict[str, str]:
         files = {"mesh": f"results/meshes/{wildcards.mesh}.npz"}
