@@ -220,6 +220,27 @@ def test_defaults_come_from_the_schema():
                                    "results/invariance/{mesh}/{method}_{tag}.csv"}
 
 
+def test_sweep_cases_reuse_configured_bases_and_solve_the_others():
+    """A sweep case at a configured (mesh, method, α) reads that basis; one at another α (the
+    configured one searches α) or of a variant solves its own in the job."""
+    from types import SimpleNamespace
+
+    plan = WorkflowPlan(load("demo.yaml"))
+    cases = plan.sweep.cases()
+    assert ("bumpy-sphere", "lbo", "none") in cases
+    assert ("bumpy-sphere", "interpolated", "a0.4000") in cases
+    inputs = {case: plan.sweep.case_inputs(SimpleNamespace(mesh=case[0], method=case[1],
+                                                           tag=case[2])) for case in cases}
+    assert inputs[("bumpy-sphere", "lbo", "none")]["basis"] == \
+        plan.basis_path("bumpy-sphere", "lbo")
+    assert "basis" not in inputs[("bumpy-sphere", "interpolated", "a0.4000")]
+    assert all(files["mesh"] == f"results/meshes/{case[0]}.npz"
+               for case, files in inputs.items())
+    request = plan.sweep.case_request(SimpleNamespace(mesh="bumpy-sphere",
+                                                      method="interpolated", tag="a0.4000"))
+    assert request["alpha"] == 0.4
+
+
 @pytest.mark.slow  # runs Snakemake: the full tier (tests/conftest.py)
 def test_demo_is_a_job_per_mesh_and_method_not_per_view(tmp_path):
     """The demo's DAG (issue 19): a mesh job per mesh, one job per (mesh, method) for its basis
