@@ -347,6 +347,12 @@ class WorkflowPlan:
             views["invariance"] = {"k": int(self.invariance["k"]), "pose": pose}
         return views
 
+    def collection_priority(self, wildcards: Any) -> float:
+        """A collection mesh's job: the expected work of all its methods (:meth:`priority`)."""
+        name = self.collection_meshes[wildcards.mesh]["collection"]
+        work = sum(self.priority(wildcards.mesh, m) for m in self.collection_methods(name))
+        return min(work, PRIORITY_MESH - 1)
+
     def collection_requests(self, wildcards: Any) -> dict[str, dict[str, Any]]:
         """{method key: request} of a collection mesh's job."""
         name = self.collection_meshes[wildcards.mesh]["collection"]

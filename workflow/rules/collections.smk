@@ -10,6 +10,7 @@ rule collection_mesh:
         "results/logs/collections/{collection}/{mesh}.log",
     benchmark:
         "results/benchmarks/collections/{collection}/{mesh}.tsv"
+    priority: PLAN.collection_priority
     conda:
         "../envs/shaperep.yaml"
     threads: 1
