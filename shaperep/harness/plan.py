@@ -223,7 +223,8 @@ class WorkflowPlan:
 
     def leaderboard_collections(self, benchmark: Any = None) -> list[str]:
         """The collections on the leaderboard: all but the benchmark's (``benchmark``: a
-        :class:`~shaperep.harness.benchmark.plan.BenchmarkPlan`; its collection has its own jobs)."""
+        :class:`~shaperep.harness.benchmark.plan.BenchmarkPlan`; its collection has its own
+        jobs)."""
         bench = benchmark.collection if benchmark is not None and benchmark.enabled else None
         return [c for c in self.collections if c != bench]
 
