@@ -217,7 +217,7 @@ def test_defaults_come_from_the_schema():
     assert filled["invariance"] == {"k": 50}
     assert "alpha_search" not in config  # the config itself is left as it was
     plan = WorkflowPlan(config)
-    assert plan.request("barbell", "interpolated").xtol == DEFAULT_XTOL
+    assert plan.request("barbell", "interpolated").method.xtol == DEFAULT_XTOL
     assert plan.view_outputs() == {"invariance":
                                    "results/invariance/{mesh}/{method}_{tag}.csv"}
 
