@@ -215,6 +215,12 @@ def test_defaults_come_from_the_schema():
     assert filled["alpha_search"]["xtol"] == DEFAULT_XTOL
     assert "rate_distortion" not in filled and filled["projections"] == []
     assert filled["invariance"] == {"k": 50}
+    # inside the entries of a mapping and through $ref: every mesh and collection entry
+    config["meshes"]["barbell"].pop("close_holes", None)
+    filled = with_defaults(config, schema)
+    assert filled["meshes"]["barbell"]["close_holes"] is False
+    assert filled["meshes"]["barbell"]["components"] == "refuse"
+    assert filled["collections"]["shapes"]["components"] == "refuse"
     assert "alpha_search" not in config  # the config itself is left as it was
     plan = WorkflowPlan(config)
     assert plan.request("barbell", "interpolated").method.xtol == DEFAULT_XTOL

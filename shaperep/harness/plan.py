@@ -125,8 +125,7 @@ class WorkflowPlan:
                     conventions=self.config["conventions"], solver=self.config.get("solver"),
                     threads=1,  # one engine worker per job: rules declare threads: 1
                     k_policy=self.config["k_policy"],
-                    close_holes=bool(spec.get("close_holes", False)),
-                    components=spec.get("components", "refuse"),
+                    close_holes=bool(spec["close_holes"]), components=spec["components"],
                     k_fraction=spec.get("k_fraction"), k_min=int(spec.get("k_min", 1)),
                     xtol=float(self.config["alpha_search"]["xtol"]),
                     label=method, mesh_label=mesh)
@@ -322,8 +321,8 @@ class WorkflowPlan:
         """How a job loads a mesh (``mesh``, ``collection_mesh``): source, close_holes,
         components."""
         entry = self.all_meshes[wildcards.mesh]
-        return {"source": entry["source"], "close_holes": bool(entry.get("close_holes", False)),
-                "components": entry.get("components", "refuse")}
+        return {"source": entry["source"], "close_holes": bool(entry["close_holes"]),
+                "components": entry["components"]}
 
     def job_request(self, wildcards: Any) -> dict[str, Any]:
         """The request of a (mesh, method) job: at the α of its file-name tag, else as

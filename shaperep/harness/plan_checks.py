@@ -39,14 +39,30 @@ OUTPUT_FOLDER = "results"
 
 def with_defaults(config: Mapping[str, Any], schema: Mapping[str, Any]) -> dict[str, Any]:
     """A copy of ``config`` with the schema's ``default:`` values filled in, in every object
-    the config has (as Snakemake's ``validate`` does; an absent optional section stays
-    absent unless the schema gives it a default)."""
+    the config has (as Snakemake's ``validate`` does, and also inside the entries of a
+    mapping whose values share one schema — ``meshes.NAME``, ``collections.NAME`` — and
+    through ``$ref``; an absent optional section stays absent unless the schema gives it a
+    default)."""
+    definitions = schema.get("definitions", {})
+
+    def resolve(node: Mapping[str, Any]) -> Mapping[str, Any]:
+        ref = node.get("$ref", "")
+        return definitions[ref.rsplit("/", 1)[1]] if ref.startswith("#/definitions/") else node
+
     def fill(instance: dict, node: Mapping[str, Any]) -> None:
-        for key, sub in node.get("properties", {}).items():
+        node = resolve(node)
+        properties = node.get("properties", {})
+        for key, sub in properties.items():
+            sub = resolve(sub)
             if key not in instance and "default" in sub:
                 instance[key] = copy.deepcopy(sub["default"])
             if isinstance(instance.get(key), dict):
                 fill(instance[key], sub)
+        entries = node.get("additionalProperties")
+        if isinstance(entries, dict):
+            for key, value in instance.items():
+                if key not in properties and isinstance(value, dict):
+                    fill(value, entries)
 
     out = copy.deepcopy(dict(config))
     fill(out, schema)

@@ -40,7 +40,8 @@ definitions:
       components:
         type: string
         enum: [refuse, largest]
-        description: "several connected components: refuse (default) or keep the largest"
+        default: refuse
+        description: "several connected components: refuse or keep the largest"
       mse_vs_k:
         type: array
         items: {type: integer, minimum: 1}
@@ -244,8 +245,8 @@ properties:
                 max: {type: integer, minimum: 1}
               required: [fraction, max]
               additionalProperties: false
-        close_holes: {type: boolean}
-        components: {type: string, enum: [refuse, largest]}
+        close_holes: {type: boolean, default: false}
+        components: {type: string, enum: [refuse, largest], default: refuse}
         sample: {type: integer, minimum: 1, description: "run a deterministic sample of this many"}
         seed: {type: integer}
         methods:
