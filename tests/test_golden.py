@@ -175,8 +175,9 @@ def test_check_names_the_methods_without_rows_and_still_checks_the_rest(golden, 
 
 
 def test_each_golden_quantity_has_its_own_tolerance(tmp_path):
-    """α* within xtol, an error at a searched α* within 1e-4, any other error within 1e-6:
-    the paper golden passes with the first and fails beyond each."""
+    """α* within xtol, an error at a searched α* (also the gallop's, in the horse's basis at its
+    α*) within 1e-4, any other error within 1e-6: the paper golden passes with the first and
+    fails beyond each."""
     golden = pd.read_csv(regression.PAPER_GOLDEN)
     table = tmp_path / "paper_comparison.csv"
 
@@ -196,6 +197,10 @@ def test_each_golden_quantity_has_its_own_tolerance(tmp_path):
     assert check(alpha, shift=0.009) == 0 and check(alpha, shift=0.02) == 1
     assert check(searched, factor=1 + 5e-5) == 0 and check(searched, factor=1 + 1e-3) == 1
     assert check(plain, factor=1 + 5e-7) == 0 and check(plain, factor=1 + 5e-6) == 1
+    # the gallop's poses are scored in the horse's bases, at its searched α*: measured, a
+    # 1e-5 move of the horse's α* (Brent's path at round-off) moves them by 5e-6
+    gallop = lambda f: (f["mesh"] == "gallop") & (f["method"] == "interpolated")  # noqa: E731
+    assert check(gallop, factor=1 + 5e-5) == 0 and check(gallop, factor=1 + 1e-3) == 1
 
 
 def test_fitted_rows_have_the_fit_path_tolerance(golden):

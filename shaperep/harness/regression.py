@@ -172,7 +172,9 @@ def tolerances(merged: pd.DataFrame, column: str) -> tuple[pd.Series, pd.Series]
     if column == "eigenvalue_k":
         rtol = pd.Series(EIGENVALUE_RTOL, index)
     elif "quantity" in merged:  # the paper comparison: α* rows and errors at searched α*
-        searched = merged.groupby(["mesh", "method"])["quantity"].transform(
+        # by method, not (mesh, method): the gallop's poses are scored in the reference mesh's
+        # bases, at that mesh's searched α*, and have no α* row of their own
+        searched = merged.groupby("method")["quantity"].transform(
             lambda q: (q == "alpha_star").any())
         rtol = pd.Series(ERROR_RTOL, index).where(~searched, SEARCHED_ERROR_RTOL)
         alpha = merged["quantity"] == "alpha_star"
