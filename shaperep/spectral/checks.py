@@ -58,14 +58,15 @@ def _residuals(stiffness, mass, eigenvalues, eigenvectors,
         s_sq[cols] = np.einsum("ij,ij->j", s_phi, s_phi)
         if inv_diag is not None:
             rho_sq[cols] = np.einsum("ij,ij,i->j", r, r, inv_diag)
-    r_norm, s_norm, rho = np.sqrt(r_sq), np.sqrt(s_sq), np.sqrt(rho_sq)
+    r_norm, s_norm = np.sqrt(r_sq), np.sqrt(s_sq)
+    rho = np.sqrt(rho_sq) if inv_diag is not None else None
     phi_norm = np.ones(k)  # ‖φ‖ enters only the null pairs' backward error
     null = null_pairs(stiffness, mass, eigenvalues)
     if null.any():
         phi_norm[null] = np.linalg.norm(eigenvectors[:, null], axis=0)
     scale = spla.norm(stiffness, 1) * phi_norm
     relative = np.where(null, r_norm / scale, r_norm / np.maximum(s_norm, 1e-300))
-    return relative, (rho if diag is not None else None)
+    return relative, rho
 
 
 def banded_orthonormality(mass, eigenvalues, phi, blocks: tuple[int, ...],
