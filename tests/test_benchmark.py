@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from browser import headless_page, needs_chromium
 from conftest import REPO
 
 from shaperep.geometry import catalog
@@ -289,8 +290,6 @@ def test_benchmark_dry_run_plans_one_job_per_mesh_and_method(tmp_path):
                       "bench_tables": "1", "bench_figures": "1", "bench_page": "1"}, proc.stdout
 
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-
 
 @pytest.fixture(scope="module")
 def page_file(tmp_path_factory, sphere3):
@@ -344,27 +343,15 @@ def test_page_has_every_table_figure_and_reason(page_file):
 
 
 @pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
-@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium: apt-get install chromium")
+@needs_chromium
 def test_page_renders_in_headless_chromium(page_file):
-    playwright = pytest.importorskip("playwright.sync_api")
-    from test_interactive import ARGS
-
-    errors = []
-    with playwright.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1200, "height": 900})
-            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(page_file.as_uri())
-            page.locator("iframe").first.scroll_into_view_if_needed()
-            frame = page.frame_locator("iframe").first
-            frame.locator("#shaperep-mesh canvas").first.wait_for(timeout=60000)
-            page.evaluate("() => Promise.all([...document.images].map(i => i.decode()))")
-            widths = page.evaluate("() => [...document.images].map(i => i.naturalWidth)")
-            rows = page.locator("table.board tr").count()
-        finally:
-            browser.close()
+    with headless_page(page_file, 1200, 900) as (page, errors):
+        page.locator("iframe").first.scroll_into_view_if_needed()
+        frame = page.frame_locator("iframe").first
+        frame.locator("#shaperep-mesh canvas").first.wait_for(timeout=60000)
+        page.evaluate("() => Promise.all([...document.images].map(i => i.decode()))")
+        widths = page.evaluate("() => [...document.images].map(i => i.naturalWidth)")
+        rows = page.locator("table.board tr").count()
     assert errors == []
     assert len(widths) == 3 and min(widths) > 300  # ranks, cost, gallery: all decoded
     assert rows == 2 * (1 + 3)  # header + three methods, two boards

@@ -9,19 +9,14 @@ it); without it the test is skipped with that instruction.
 from __future__ import annotations
 
 import re
-import shutil
 
 import numpy as np
 import pytest
+from browser import headless_page, needs_chromium
 
 from shaperep.harness.interactive import interactive_page
 from shaperep.harness.request import RunRequest
 from shaperep.harness.run import solve
-
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-ARGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
-        "--enable-unsafe-swiftshader", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
 
 
 @pytest.fixture(scope="module")
@@ -59,29 +54,19 @@ def drawn_fraction(png) -> float:
 
 
 @pytest.mark.slow  # (full tier: docs/performance.md, test tiers)
-@pytest.mark.skipif(CHROMIUM is None, reason="no Chromium: apt-get install chromium")
+@needs_chromium
 def test_page_renders_in_headless_chromium(page_file):
-    playwright = pytest.importorskip("playwright.sync_api")
-    errors = []
-    with playwright.sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1000, "height": 750})
-            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(page_file.as_uri())
-            page.wait_for_selector("#shaperep-mesh canvas", timeout=60000)
-            page.wait_for_timeout(1000)
-            original = page_file.with_name("original.png")
-            page.screenshot(path=str(original))
-            page.locator(".updatemenu-header-group").first.click()
-            page.locator(".updatemenu-item-text", has_text="LBO").first.click()
-            page.wait_for_timeout(1000)
-            lbo = page_file.with_name("lbo.png")
-            page.screenshot(path=str(lbo))
-            title = page.locator(".gtitle").first.text_content()
-        finally:
-            browser.close()
+    with headless_page(page_file, 1000, 750) as (page, errors):
+        page.wait_for_selector("#shaperep-mesh canvas", timeout=60000)
+        page.wait_for_timeout(1000)
+        original = page_file.with_name("original.png")
+        page.screenshot(path=str(original))
+        page.locator(".updatemenu-header-group").first.click()
+        page.locator(".updatemenu-item-text", has_text="LBO").first.click()
+        page.wait_for_timeout(1000)
+        lbo = page_file.with_name("lbo.png")
+        page.screenshot(path=str(lbo))
+        title = page.locator(".gtitle").first.text_content()
     assert errors == []
     assert drawn_fraction(original) > 0.05  # the grey mesh fills part of the canvas
     assert coloured_fraction(original) < 0.01
