@@ -93,7 +93,7 @@ def banded_orthonormality(mass, eigenvalues, phi, blocks: tuple[int, ...],
     explicit, m_norm = 0.0, np.empty(len(eigenvalues))
     for a in range(len(blocks) - 1):
         cols = slice(bounds[a], bounds[a + 2])
-        gram = mass_gram(sq * sq, phi[:, cols], diag=sq)
+        gram = _scaled_gram(sq, phi[:, cols])
         explicit = max(explicit, float(np.abs(gram - np.eye(len(gram))).max()))
         m_norm[cols] = np.sqrt(np.abs(np.diag(gram)))
     if explicit > REORTHONORMALISE:
@@ -119,16 +119,20 @@ def null_pairs(stiffness, mass, eigenvalues) -> np.ndarray:
     return np.abs(eigenvalues) <= 1e-9 * scale
 
 
-def mass_gram(mass, phi: np.ndarray, *, diag: np.ndarray | None = None) -> np.ndarray:
-    """ΦᵀMΦ (k, k): for a diagonal M by SYRK on D^½Φ (half the flops of the GEMM, symmetric
-    by construction), else the sparse product. ``diag`` may pass √diag(M) already taken."""
-    sq = diag if diag is not None else diagonal_of(mass)
-    if sq is None:
-        return phi.T @ (mass @ phi)
+def mass_gram(mass, phi: np.ndarray) -> np.ndarray:
+    """ΦᵀMΦ (k, k): for a diagonal M by SYRK on D^½Φ (:func:`_scaled_gram`), else the sparse
+    product."""
+    diag = diagonal_of(mass)
     if diag is None:
-        sq = np.sqrt(sq)
+        return phi.T @ (mass @ phi)
+    return _scaled_gram(np.sqrt(diag), phi)
+
+
+def _scaled_gram(sqrt_mass: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """(D^½Φ)ᵀ(D^½Φ) (k, k) for ``sqrt_mass`` = √diag(M) (n,): SYRK, half the flops of the
+    GEMM and symmetric by construction."""
     # (D^½Φ)ᵀ is Fortran-ordered: SYRK reads it without the copy trans=1 would make
-    upper = scipy.linalg.blas.dsyrk(1.0, (sq[:, None] * phi).T, trans=0, lower=0)
+    upper = scipy.linalg.blas.dsyrk(1.0, (sqrt_mass[:, None] * phi).T, trans=0, lower=0)
     return np.triu(upper) + np.triu(upper, 1).T
 
 
