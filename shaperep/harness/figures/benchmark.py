@@ -31,7 +31,6 @@ from shaperep.harness.figures.common import (
     save,
 )
 from shaperep.harness.figures.paper import log_scale
-from shaperep.io import write_text
 
 
 def _main(board: pd.DataFrame, measure: str, level: float) -> pd.DataFrame:
@@ -69,8 +68,7 @@ def rank_figure(board: pd.DataFrame, measure: str, level: float, png: str | Path
                f"are 95 % bootstrap intervals over meshes. Overall best: "
                f"{method_label(styles, best['method'])} (mean rank {best['mean_rank']:.2f}, "
                f"median error ratio to {best['reference']} {best['median_ratio']:.3f}).")
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption
 
 
@@ -126,8 +124,7 @@ def cost_figure(points: pd.DataFrame, measure: str, level: float, png: str | Pat
                "α search or fit and every level's scoring; ratios beyond "
                f"{CLIP[0]:g}–{CLIP[1]:g} drawn at the edge). Pareto front of the medians: "
                + "; ".join(parts) + ".")
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption
 
 
@@ -164,8 +161,7 @@ def gallery_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], measure: str
                f"method's reconstruction with k = {k} (the largest level, the method's own "
                f"projection) on a logarithmic scale from {low:.2g} to {high:.2g} (mesh units), "
                f"shared by the panels; the number under a name is its {measure} error.")
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption
 
 

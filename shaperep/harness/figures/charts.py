@@ -19,7 +19,6 @@ from shaperep.harness.figures.common import (
     plt,
     save,
 )
-from shaperep.io import write_text
 
 
 def mse_vs_k_figure(table: pd.DataFrame, mesh: str, measure: str,
@@ -47,8 +46,7 @@ def mse_vs_k_figure(table: pd.DataFrame, mesh: str, measure: str,
     ax.legend(fontsize=7)
     ax.set_title(f"{mesh}: error vs k")
     caption = f"Error vs k for {mesh}. " + "; ".join(parts) + "."
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption
 
 
@@ -118,8 +116,7 @@ def rate_distortion_figure(table: pd.DataFrame, mesh: str, measure: str,
         caption += (" A decoder rebuilds the basis from the connectivity alone only for: "
                     + (", ".join(method_label(styles, m) for m in from_faces) or "none")
                     + "; every other spectral code needs the basis itself.")
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption
 
 
@@ -170,8 +167,7 @@ def invariance_figure(table: pd.DataFrame, png: str | Path, pdf: str | Path,
     caption = ("Invariance: relative change of the first k eigenvalues under each "
                "transformation (✓: the method declares the invariance; isometry = another pose, "
                "only near-isometric). " + "; ".join(parts) + ".")
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption
 
 
@@ -204,8 +200,7 @@ def leaderboard_figure(scores: pd.DataFrame, board: pd.DataFrame, collection: st
                f"relative to {reference} per mesh. Best mean rank: "
                f"{method_label(styles, best['method'])} (median ratio "
                f"{best['median_ratio']:.3f}, {best['wins']} wins).")
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption
 
 
@@ -236,6 +231,5 @@ def score_bars_figure(scores: pd.DataFrame, mesh: str, measure: str,
                + "; ".join(f"{method_label(styles, m)} {values[m]:.4g}"
                            + (f" (paper {paper[m]:g})" if m in paper else "") for m in order)
                + ".")
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption

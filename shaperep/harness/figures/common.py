@@ -18,7 +18,7 @@ import numpy as np
 from matplotlib import colors as mcolors
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from shaperep.io import atomic_path
+from shaperep.io import atomic_path, write_text
 
 CMAP = "inferno_r"
 LIGHT = np.array([0.4, 0.8, 0.45])
@@ -80,8 +80,10 @@ def _view_light(view: Mapping[str, Any], light: np.ndarray) -> np.ndarray:
     return direction / np.linalg.norm(direction)
 
 
-def save(fig, png: str | Path, pdf: str | Path, caption: str | None = None) -> None:
-    """Write PNG and PDF (no creation date, so reruns are byte-stable); caption below."""
+def save(fig, png: str | Path, pdf: str | Path, caption: str | None = None,
+         caption_out: str | Path | None = None) -> None:
+    """Write PNG and PDF (no creation date, so reruns are byte-stable); caption below, and
+    also as a text file ``caption_out`` (one line) when given."""
     if caption:
         # below everything the axes drew (rotated tick labels included)
         renderer = fig.canvas.get_renderer()
@@ -95,3 +97,5 @@ def save(fig, png: str | Path, pdf: str | Path, caption: str | None = None) -> N
     with atomic_path(pdf) as tmp:
         fig.savefig(tmp, format="pdf", bbox_inches="tight", metadata={"CreationDate": None})
     plt.close(fig)
+    if caption_out is not None:
+        write_text(caption_out, (caption or "") + "\n")

@@ -24,7 +24,6 @@ from shaperep.harness.figures.common import (
     plt,
     save,
 )
-from shaperep.io import write_text
 from shaperep.spectral.basis import Eigenbasis
 from shaperep.spectral.projection import Projector
 
@@ -166,8 +165,7 @@ def reconstruction_figure(mesh: Mesh, panels: Sequence[Mapping[str, Any]], k: in
     caption = f"{title}, {mesh.name} ({mesh.n_vertices} V), k = {k}. " + "; ".join(parts) + "."
     if recon:
         caption += " " + scale_text(*scale) + "."
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption
 
 
@@ -221,6 +219,5 @@ def gallop_figure(poses: pd.DataFrame, reference: str, pose_meshes: Mapping[str,
     caption = (f"Gallop, {len(poses['pose'].unique()) - 1} poses, one basis per method from "
                f"{reference}, k = {k}. " + "; ".join(parts) + ". "
                + scale_text(*scale).replace("every figure of this mesh", "every pose") + ".")
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption

@@ -11,7 +11,6 @@ from shaperep.harness.figures.common import (
     plt,
     save,
 )
-from shaperep.io import write_text
 
 
 def sensitivity_figure(table: pd.DataFrame, png: str | Path, pdf: str | Path,
@@ -77,6 +76,5 @@ def sensitivity_figure(table: pd.DataFrame, png: str | Path, pdf: str | Path,
     caption = ("Ratio of our number to the paper's for every sweep setting (one choice changed "
                "at a time from the paper's setting; filled markers: the paper's setting). "
                + "; ".join(parts) + ".")
-    save(fig, png, pdf, caption)
-    write_text(caption_out, caption + "\n")
+    save(fig, png, pdf, caption, caption_out)
     return caption
