@@ -16,11 +16,13 @@ Outputs get the permissions a plain ``open()`` would give (0666 minus the user's
 from __future__ import annotations
 
 import contextlib
+import csv
+import numbers
 import os
 import signal
 import tempfile
 import threading
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -100,6 +102,38 @@ def write_csv(frame: Any, target: str | Path) -> None:
     """A pandas DataFrame as CSV (``%.10g`` floats, no index), atomically."""
     with atomic_path(target) as tmp:
         frame.to_csv(tmp, index=False, float_format="%.10g")
+
+
+def _is_null(value: Any) -> bool:
+    return value is None or (isinstance(value, numbers.Real) and value != value)  # NaN
+
+
+def _column_cells(values: list[Any]) -> list[str]:
+    """One column's cells as ``DataFrame.to_csv(float_format="%.10g")`` writes them: pandas
+    infers a dtype per column — all numbers with a float or a missing value: float64, every
+    value ``%.10g``; all integers: int64; anything else (booleans with a missing value,
+    strings, mixtures): object, every value ``str()`` — and writes a missing value as an empty
+    cell. (NumPy scalars are :mod:`numbers` too; ``numpy.bool_`` is not, as in pandas.)"""
+    present = [v for v in values if not _is_null(v)]
+    if present and all(isinstance(v, numbers.Real) and not isinstance(v, bool)
+                       for v in present):
+        if len(present) < len(values) or not all(isinstance(v, numbers.Integral)
+                                                 for v in present):
+            return ["" if _is_null(v) else f"{float(v):.10g}" for v in values]
+        return [str(int(v)) for v in values]
+    return ["" if _is_null(v) else str(v) for v in values]
+
+
+def write_rows(rows: Sequence[Mapping[str, Any]], columns: Sequence[str],
+               target: str | Path) -> None:
+    """Rows (dicts; a missing key is a missing value) as CSV, byte for byte what
+    :func:`write_csv` writes for ``pandas.DataFrame(rows, columns=columns)``, atomically —
+    without importing pandas (≈ 0.5 s of a small job's start-up, docs/performance.md)."""
+    cells = [_column_cells([row.get(c) for row in rows]) for c in columns]
+    with atomic_path(target) as tmp, open(tmp, "w", newline="") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(columns)
+        writer.writerows(zip(*cells, strict=True))
 
 
 def same_file(a: str | Path, b: str | Path) -> bool:

@@ -188,3 +188,20 @@ def test_engine_basis_is_checked_band_by_band(problem):
     assert basis.info["engine"]["orthonormality_by"] == "bands"
     true = _gram_deviation(basis.mass, basis.eigenvectors)
     assert true <= basis.info["certificate"]["orthonormality"] <= checks.ORTHONORMALITY_TOL
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 40, 257])
+def test_dense_inertia_counts_the_negative_eigenvalues_with_2x2_pivots(n):
+    """The dense certificate's count (LAPACK dsytrf's D, 1×1 and 2×2 blocks) equals the
+    number of negative eigenvalues from eigvalsh — on random symmetric matrices and on ones
+    whose zero diagonal forces Bunch–Kaufman's 2×2 pivots."""
+    from shaperep.spectral.engine.certificate import dense_inertia
+
+    rng = np.random.default_rng(n)
+    for trial in range(12):
+        a = rng.normal(size=(n, n))
+        a = a + a.T
+        if trial % 2:  # zero diagonal: every pivot a 2×2 block where n > 1
+            np.fill_diagonal(a, 0.0)
+        exact = int(np.sum(np.linalg.eigvalsh(a) < 0))
+        assert dense_inertia(a) == exact

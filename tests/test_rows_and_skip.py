@@ -194,8 +194,10 @@ def test_view_jobs_keep_parameter_columns_and_write_nothing_for_a_declined_mesh(
         inv = view_jobs.invariance_job(request, mesh_path, basis, 10, None,
                                    tmp_path / f"inv_{name}.csv")
         if name == "ok":
-            assert len(rd) == 2 and set(rd["p_floor"]) == {100} and (rd["mse"] > 0).all()
-            assert len(inv) == 3 and set(inv["p_floor"]) == {100} and "params" not in inv
+            assert len(rd) == 2 and {row["p_floor"] for row in rd} == {100}
+            assert all(row["mse"] > 0 for row in rd)
+            assert len(inv) == 3 and {row["p_floor"] for row in inv} == {100}
+            assert not any("params" in row for row in inv)
         else:
-            assert rd.empty and inv.empty
+            assert rd == [] and inv == []
             assert pd.read_csv(tmp_path / "rd_declined.csv").empty

@@ -48,6 +48,31 @@ def test_help_imports_neither_numpy_nor_the_numerical_layers():
     assert out.stdout.strip() == "[]", out.stdout
 
 
+JOB = """
+import json, sys, tempfile
+from pathlib import Path
+from shaperep.harness.jobs import evaluate_job, prepare_mesh
+from shaperep.harness.request import RunRequest
+folder = Path(tempfile.mkdtemp())
+prepare_mesh("procedural:bumpy-sphere:2", folder / "mesh.npz", "sphere")
+request = RunRequest.create("procedural:bumpy-sphere:2", "lbo", 20, mesh_label="sphere")
+out = {"basis": str(folder / "basis.npz"), "score": str(folder / "score.csv"),
+       "rd": str(folder / "rd.csv")}
+evaluate_job(request.to_dict(), folder / "mesh.npz", out, [10], ["metric"], ["area"],
+             {"rd": {"bits": [8], "band": 16}})
+assert len(Path(out["score"]).read_text().splitlines()) == 3  # header, k = 10 and 20
+print(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))
+"""
+
+
+def test_an_evaluate_job_writes_its_tables_without_pandas_or_matplotlib():
+    """A (mesh, method) job of the workflow (basis, score rows, rate–distortion rows) writes
+    its CSVs with io.write_rows: pandas' ≈ 0.5 s import is not in every job's start-up."""
+    out = subprocess.run([sys.executable, "-c", JOB], capture_output=True, text=True,
+                         check=True, timeout=120)
+    assert not set(json.loads(out.stdout.splitlines()[-1])) & {"pandas", "matplotlib"}
+
+
 def test_a_command_that_parses_a_choice_reads_the_real_names(capsys):
     from shaperep import cli
     from shaperep.spectral.projection import MEASURES

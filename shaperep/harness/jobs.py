@@ -25,11 +25,11 @@ from shaperep.harness.joblog import log
 from shaperep.harness.request import RunRequest
 from shaperep.harness.rows import row_columns, score_rows
 from shaperep.harness.run import execute, policy_k, solve
-from shaperep.io import write_csv, write_text
+from shaperep.io import write_rows, write_text
 from shaperep.spectral.alpha import AlphaSample
 from shaperep.spectral.basis import Eigenbasis
 
-pd = lazy.module("pandas")  # the mesh and basis jobs write no table
+pd = lazy.module("pandas")  # a job writes its rows without it (io.write_rows: start-up)
 
 SAMPLE_COLUMNS = ["mesh", "method", "k", "measure", "projection", "alpha", "mse", "stage",
                   "order"]
@@ -78,7 +78,7 @@ def alpha_search_job(request: Mapping[str, Any], mesh_path: str | Path,
     result = execute(r, mesh, progress)
     result.basis.save(basis_out)
     if result.reason is not None:  # the method declines this mesh: no samples, no α*
-        write_csv(pd.DataFrame([], columns=SAMPLE_COLUMNS), samples_out)
+        write_rows([], SAMPLE_COLUMNS, samples_out)
         write_text(alpha_out, json.dumps({
             "mesh": r.labels.mesh or mesh.name, "method": r.labels.method, "k": ev.k,
             "alpha": None, "mse": None, "measure": ev.measure, "projection": ev.projection,
@@ -86,12 +86,10 @@ def alpha_search_job(request: Mapping[str, Any], mesh_path: str | Path,
         log.info("skipped: %s", result.reason)
         return float("nan")
     found = result.search
-    frame = pd.DataFrame([{"mesh": r.labels.mesh or mesh.name, "method": r.labels.method,
-                           "k": ev.k, "measure": ev.measure, "projection": ev.projection,
-                           "alpha": s.alpha,
-                           "mse": s.mse, "stage": s.stage, "order": i}
-                          for i, s in enumerate(found.samples)], columns=SAMPLE_COLUMNS)
-    write_csv(frame, samples_out)
+    write_rows([{"mesh": r.labels.mesh or mesh.name, "method": r.labels.method, "k": ev.k,
+                 "measure": ev.measure, "projection": ev.projection, "alpha": s.alpha,
+                 "mse": s.mse, "stage": s.stage, "order": i}
+                for i, s in enumerate(found.samples)], SAMPLE_COLUMNS, samples_out)
     write_text(alpha_out, json.dumps({
         "mesh": r.labels.mesh or mesh.name, "method": r.labels.method, "k": ev.k,
         "alpha": found.alpha, "mse": found.mse, "measure": ev.measure,
@@ -106,9 +104,9 @@ def alpha_search_job(request: Mapping[str, Any], mesh_path: str | Path,
 
 def score_job(request: Mapping[str, Any], mesh_path: str | Path, basis_path: str | Path,
               ks: Iterable[int], projections: Sequence[str], measures: Sequence[str],
-              out: str | Path) -> pd.DataFrame:
+              out: str | Path) -> list[dict[str, Any]]:
     """Score rows of one cached basis for every k in ``ks`` and the basis's own k, in the
-    request's projection and measure and the extra ones."""
+    request's projection and measure and the extra ones; written to ``out`` and returned."""
     mesh = Mesh.load(mesh_path)
     r = RunRequest.from_dict(request)
     ev = r.evaluation.for_mesh(mesh.n_vertices)
@@ -116,15 +114,14 @@ def score_job(request: Mapping[str, Any], mesh_path: str | Path, basis_path: str
     ks = sorted({policy_k(basis, int(k), ev.k_policy) for k in [*ks, ev.k]})
     rows = score_rows(mesh, basis, ks, ev.projections(projections), ev.measures(measures),
                       **r.labels.columns())
-    frame = pd.DataFrame(rows, columns=row_columns(rows))
-    write_csv(frame, out)
-    log.info("%s %s: %d rows", r.labels.mesh, r.labels.method, len(frame))
-    return frame
+    write_rows(rows, row_columns(rows), out)
+    log.info("%s %s: %d rows", r.labels.mesh, r.labels.method, len(rows))
+    return rows
 
 
 def gallop_job(bases: Mapping[str, str], requests: Mapping[str, Mapping[str, Any]],
                poses: Sequence[str], close_holes: bool, k: int, projections: Sequence[str],
-               measures: Sequence[str], out: str | Path) -> pd.DataFrame:
+               measures: Sequence[str], out: str | Path) -> list[dict[str, Any]]:
     """Reconstruct every pose with the one basis per method computed on the reference pose.
 
     The poses share the reference's connectivity; only the vertex positions change, so the
@@ -142,9 +139,8 @@ def gallop_job(bases: Mapping[str, str], requests: Mapping[str, Mapping[str, Any
                                   conventions=r.labels.conventions):
                 rows.append({"pose": pose, **row})
         log.info("pose %s done", pose)
-    frame = pd.DataFrame(rows, columns=["pose", *row_columns(rows)])
-    write_csv(frame, out)
-    return frame
+    write_rows(rows, ["pose", *row_columns(rows)], out)
+    return rows
 
 
 def evaluate_job(request: Mapping[str, Any], mesh_path: str | Path, out: Mapping[str, str],
@@ -177,13 +173,13 @@ def evaluate_job(request: Mapping[str, Any], mesh_path: str | Path, out: Mapping
 def collection_mesh_job(mesh: str, spec: Mapping[str, Any],
                         requests: Mapping[str, Mapping[str, Any]], ks: Iterable[int],
                         projections: Sequence[str], measures: Sequence[str],
-                        out: str | Path) -> pd.DataFrame:
+                        out: str | Path) -> list[dict[str, Any]]:
     """Every method of one collection mesh from one process: the mesh prepared once
     (:func:`prepare_mesh`), each method's basis solved or α searched, its score rows
     (:func:`score_job`), all in one table. The mesh and bases are the job's scratch (the
     leaderboard reads the scores only)."""
     ks = list(ks)
-    frames = []
+    rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix="shaperep-") as scratch:
         folder = Path(scratch)
         mesh_path = folder / "mesh.npz"
@@ -195,11 +191,10 @@ def collection_mesh_job(mesh: str, spec: Mapping[str, Any],
                                  folder / f"{method}.alpha.json", basis)
             else:
                 basis_job(request, mesh_path, basis)
-            frames.append(score_job(request, mesh_path, basis, ks, projections, measures,
-                                    folder / f"{method}.csv"))
-    frame = pd.concat(frames, ignore_index=True)
-    write_csv(frame, out)
-    return frame
+            rows += score_job(request, mesh_path, basis, ks, projections, measures,
+                              folder / f"{method}.csv")
+    write_rows(rows, row_columns(rows), out)
+    return rows
 
 
 def sweep_case_job(request: Mapping[str, Any], mesh_path: str | Path,

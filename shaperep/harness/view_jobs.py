@@ -11,20 +11,20 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
-
+from shaperep import lazy
 from shaperep.geometry.mesh import Mesh
 from shaperep.geometry.sources import load_mesh
-from shaperep.harness.collections import leaderboard, markdown
 from shaperep.harness.invariance import COLUMNS as INVARIANCE_COLUMNS
 from shaperep.harness.invariance import invariance_rows
 from shaperep.harness.joblog import log
 from shaperep.harness.request import RunRequest
 from shaperep.harness.rows import param_columns
 from shaperep.harness.run import declined
-from shaperep.io import write_csv, write_text
+from shaperep.io import write_csv, write_rows, write_text
 from shaperep.spectral.basis import Eigenbasis
 from shaperep.spectral.compression import rate_distortion
+
+pd = lazy.module("pandas")  # a (mesh, method) view job writes its rows without it (io.write_rows)
 
 RD_COLUMNS = ["mesh", "method", "k", "bits", "bits_per_vertex", "projection", "measure", "mse",
               "entropy_bits", "side_bits", "n_params", "connectivity_bits", "decoder_needs"]
@@ -43,9 +43,11 @@ def read_all(paths: Sequence[str | Path]) -> pd.DataFrame:
 
 def rate_distortion_job(request: Mapping[str, Any], mesh_path: str | Path,
                         basis_path: str | Path, ks: Sequence[int], bits: Sequence[int],
-                        measures: Sequence[str], band: int, out: str | Path) -> pd.DataFrame:
+                        measures: Sequence[str], band: int,
+                        out: str | Path) -> list[dict[str, Any]]:
     """Rate and error of every (k, bits) from one cached basis (:mod:`~shaperep.spectral.
-    compression`), in the request's projection; the basis's tuned parameters are in the rate."""
+    compression`), in the request's projection; the basis's tuned parameters are in the rate.
+    The rows are written to ``out`` and returned."""
     mesh = Mesh.load(mesh_path)
     r = RunRequest.from_dict(request)
     ev, labels = r.evaluation.for_mesh(mesh.n_vertices), r.labels
@@ -67,10 +69,9 @@ def rate_distortion_job(request: Mapping[str, Any], mesh_path: str | Path,
                          "entropy_bits": p.entropy_bits, "side_bits": p.side_bits,
                          "n_params": n_params, "connectivity_bits": 0,
                          "decoder_needs": needs, **params})
-    frame = pd.DataFrame(rows, columns=[*RD_COLUMNS, *params])
-    write_csv(frame, out)
-    log.info("%s %s: %d rate–distortion points", labels.mesh, labels.method, len(frame))
-    return frame
+    write_rows(rows, [*RD_COLUMNS, *params], out)
+    log.info("%s %s: %d rate–distortion points", labels.mesh, labels.method, len(rows))
+    return rows
 
 
 def rebuilt_from_connectivity(request: RunRequest, mesh: Mesh) -> bool:
@@ -111,18 +112,18 @@ def codec_job(mesh_path: str | Path, mesh_label: str, bits: Sequence[int],
 
 
 def invariance_job(request: Mapping[str, Any], mesh_path: str | Path, basis_path: str | Path,
-                   k: int, pose: str | None, out: str | Path) -> pd.DataFrame:
+                   k: int, pose: str | None, out: str | Path) -> list[dict[str, Any]]:
     """Invariance rows of one (mesh, method) at the basis's own parameters (α* when searched),
-    with ``k`` pairs; ``pose`` (a spec, prepared like the mesh) adds the isometry row."""
+    with ``k`` pairs; ``pose`` (a spec, prepared like the mesh) adds the isometry row. The rows
+    are written to ``out`` and returned."""
     mesh = Mesh.load(mesh_path)
     r = RunRequest.from_dict(request)
     basis = Eigenbasis.load(basis_path)
     params = basis.info["params"]
     if declined(basis):  # the method declined this mesh: no invariance rows
-        frame = pd.DataFrame([], columns=[c for c in INVARIANCE_COLUMNS if c != "params"])
-        write_csv(frame, out)
+        write_rows([], [c for c in INVARIANCE_COLUMNS if c != "params"], out)
         log.info("skipped: %s", declined(basis))
-        return frame
+        return []
     kinds = ["scaling", "rigid", "equi-affine"]
     pose_mesh = None
     if pose is not None:
@@ -134,10 +135,10 @@ def invariance_job(request: Mapping[str, Any], mesh_path: str | Path, basis_path
                            mesh_label=r.labels.mesh, label=r.labels.method,
                            fit_for=(r.evaluation.projection, r.evaluation.measure))
     fixed = [c for c in INVARIANCE_COLUMNS if c != "params"]
-    frame = pd.DataFrame([{**{c: row[c] for c in fixed}, "alpha": row["params"].get("alpha"),
-                           **param_columns(row["params"])} for row in rows])
-    write_csv(frame, out)
-    return frame
+    table = [{**{c: row[c] for c in fixed}, "alpha": row["params"].get("alpha"),
+              **param_columns(row["params"])} for row in rows]
+    write_rows(table, list(dict.fromkeys(c for row in table for c in row)), out)
+    return table
 
 
 def leaderboard_tables(score_paths: Mapping[str, Sequence[str]],
@@ -146,6 +147,8 @@ def leaderboard_tables(score_paths: Mapping[str, Sequence[str]],
                        winners_out: str | Path, markdown_out: str | Path) -> pd.DataFrame:
     """The leaderboard of every collection (``score_paths``/``methods``: collection → its
     score files / method keys): per-method board, per-mesh winners, and a Markdown version."""
+    from shaperep.harness.collections import leaderboard, markdown
+
     boards, winners, text = [], [], []
     for name, paths in score_paths.items():
         board, winner = leaderboard(read_all(paths), name, methods[name], sources)

@@ -17,7 +17,7 @@ it by gaps ≤ δ, starting at index i₀), two counts decide:
 eigenvalue has a meaningful window). A certificate that fails with N(σ⁻) > i₀ names the
 missing eigenvalues; :func:`missing_pairs` repairs them by a deflated shift-invert run, and the
 caller re-certifies. Counts come from :mod:`shaperep.spectral.engine.factor` (qdldl, PARDISO or
-SuperLU) — or from a dense LDLᵀ (``scipy.linalg.ldl``) for small problems.
+SuperLU) — or from a dense LDLᵀ (LAPACK ``dsytrf``, Bunch–Kaufman) for small problems.
 """
 
 from __future__ import annotations
@@ -186,7 +186,8 @@ class InertiaCounter:
     """N(σ) of S − σM from an LDLᵀ; one symbolic analysis reused for every σ (and, through
     ``ordering``, for every pencil with the same pattern: the α search's masses).
 
-    Dense LDLᵀ (Bunch–Kaufman, ``scipy.linalg.ldl``) for n ≤ the dense limit;
+    Dense LDLᵀ (Bunch–Kaufman, LAPACK ``dsytrf``: :func:`dense_inertia`) for n ≤ the dense
+    limit;
     otherwise the engine's backends, qdldl when the chosen one gives no count.
     """
 
@@ -211,8 +212,7 @@ class InertiaCounter:
     def __call__(self, sigma: float) -> int:
         if self.name == "dense":
             s, m = self._dense
-            _, d, _ = scipy.linalg.ldl(s - sigma * m, check_finite=False)
-            return negative_eigenvalues_of_blocks(d)
+            return dense_inertia(s - sigma * m)
         for attempt in range(5):
             shifted = sigma * (1 + attempt * 1e-12) if sigma else sigma + attempt * 1e-300
             try:
@@ -230,19 +230,29 @@ class InertiaCounter:
                                "count eigenvalues (the certificate needs an inertia count)")
 
 
-def negative_eigenvalues_of_blocks(d: np.ndarray) -> int:
-    """Negative eigenvalues of the block-diagonal D (1×1 and 2×2 blocks) of a Bunch–Kaufman
-    LDLᵀ: a 2×2 block with det < 0 has one, with det > 0 and trace < 0 two."""
-    diag, sub = np.diag(d).copy(), np.diag(d, -1)
-    negative, i, n = 0, 0, len(diag)
+def dense_inertia(a: np.ndarray) -> int:
+    """The number of negative eigenvalues of the symmetric a (n, n), by Sylvester's law from
+    its Bunch–Kaufman LDLᵀ (LAPACK ``dsytrf``, lower, with the optimal workspace; what
+    ``scipy.linalg.ldl`` calls, without its Python-level unpacking of the permutation — the
+    count needs only D). D's 1×1 blocks are the diagonal where ``ipiv > 0``; a 2×2 block starts
+    where ``ipiv < 0`` (LAPACK's lower convention, ``ipiv[i] = ipiv[i + 1] < 0``) and has one
+    negative eigenvalue when its determinant is negative, two when it is positive with a
+    negative trace."""
+    n = a.shape[0]
+    lwork, _ = scipy.linalg.lapack.dsytrf_lwork(n, lower=1)
+    ldu, ipiv, info = scipy.linalg.lapack.dsytrf(a, lower=1, lwork=int(lwork))
+    if info < 0:
+        raise CertificateError(f"LAPACK dsytrf rejected argument {-info}")
+    diag, sub = np.diag(ldu).tolist(), np.diag(ldu, -1).tolist()
+    negative, i = 0, 0
     while i < n:
-        if i + 1 < n and sub[i] != 0.0:
-            a, b, c = diag[i], sub[i], diag[i + 1]
-            det = a * c - b * b
-            negative += 1 if det < 0 else (2 if a + c < 0 else 0)
+        if ipiv[i] < 0:  # a 2×2 block on rows i, i + 1
+            p, q, r = diag[i], sub[i], diag[i + 1]
+            det = p * r - q * q
+            negative += 1 if det < 0 else (2 if p + r < 0 else 0)
             i += 2
         else:
-            negative += int(diag[i] < 0)
+            negative += diag[i] < 0
             i += 1
     return negative
 
