@@ -13,6 +13,12 @@ from collections.abc import Iterator, Sequence
 
 from shaperep.harness.conventions import CONVENTIONS, DEFAULT_CONVENTIONS
 
+#: ``shaperep --help``'s one paragraph (the module docstring is for developers)
+DESCRIPTION = ("Spectral shape representation: project a mesh's coordinates onto the first k "
+               "eigenfunctions of a Laplacian and score the reconstruction (Aflalo & Kimmel "
+               "2012, and beyond). `shaperep COMMAND --help` describes each command.")
+
+
 
 class _Choices(Sequence):
     """An option's choices, the names in ``module.attribute``, imported on first use."""
@@ -114,7 +120,7 @@ def _add_method_options(p: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="shaperep", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="shaperep", description=DESCRIPTION)
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("methods", help="list the registered methods and their parameters")

@@ -112,3 +112,12 @@ def test_help_documents_every_option():
         for action in sub._actions:
             for option in action.option_strings:
                 assert option in text, f"{command}: {option} missing from --help"
+
+
+def test_top_level_help_describes_the_tool_in_whole_sentences():
+    """``shaperep --help`` opens with what the tool does (not a clipped line of a module
+    docstring, as it once did: "The command line's parser: every command, ... (the")."""
+    text = run("--help").stdout
+    assert "eigenfunctions of a Laplacian" in text and "COMMAND --help" in text
+    paragraph = text.split("\n\n")[1]
+    assert paragraph.rstrip().endswith(".") and paragraph.count("(") == paragraph.count(")")
