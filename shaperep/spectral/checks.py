@@ -53,11 +53,14 @@ def _residuals(stiffness, mass, eigenvalues, eigenvectors,
         cols = slice(start, min(start + chunk, k))
         phi = eigenvectors[:, cols]
         s_phi = stiffness @ phi
-        r = s_phi - times_mass(mass, phi) * eigenvalues[cols]
-        r_sq[cols] = np.einsum("ij,ij->j", r, r)
         s_sq[cols] = np.einsum("ij,ij->j", s_phi, s_phi)
+        r = times_mass(mass, phi)  # r = Sφ − λMφ, then r² in place: one chunk temporary
+        r *= -eigenvalues[cols]
+        r += s_phi
+        np.square(r, out=r)
+        r_sq[cols] = r.sum(axis=0)
         if inv_diag is not None:
-            rho_sq[cols] = np.einsum("ij,ij,i->j", r, r, inv_diag)
+            rho_sq[cols] = inv_diag @ r
     r_norm, s_norm = np.sqrt(r_sq), np.sqrt(s_sq)
     rho = np.sqrt(rho_sq) if inv_diag is not None else None
     phi_norm = np.ones(k)  # ‖φ‖ enters only the null pairs' backward error
@@ -137,8 +140,12 @@ def _scaled_gram(sqrt_mass: np.ndarray, phi: np.ndarray) -> np.ndarray:
 
 
 def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
-             seconds: float, blocks: tuple[int, ...] | None = None) -> Eigenbasis:
+             seconds: float, blocks: tuple[int, ...] | None = None,
+             overwrite: bool = False) -> Eigenbasis:
     """Sort, M-orthonormalise if needed, fix signs, check and wrap raw eigenpairs.
+
+    ``overwrite``: the caller hands over ``eigenvectors`` (a solver's own array), so the sign
+    rule flips its columns in place instead of in an n × k copy.
 
     ``info["orthonormality"]`` is max |ΦᵀMΦ − I| — measured on the whole Gram matrix, or, for
     pairs computed in bands (``blocks``, the ldlt engine's), an upper bound from the bands'
@@ -173,8 +180,11 @@ def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
         raise NumericalError(f"eigenvectors are not M-orthonormal (max |ΦᵀMΦ − I| = "
                              f"{deviation:.1e}); the mass matrix may be ill-conditioned")
     signs = np.where((s := largest_entry_signs(phi)) == 0, 1.0, s)
-    if np.any(signs < 0):
-        phi = phi * signs  # (norms and residuals do not change with signs)
+    if np.any(signs < 0):  # (norms and residuals do not change with signs)
+        if overwrite or phi is not eigenvectors:  # our array, or one handed over
+            phi *= signs
+        else:
+            phi = phi * signs
     residual = float(relative.max())
     if not np.isfinite(residual) or residual > RESIDUAL_TOL:
         raise NumericalError(f"eigen solver '{solver}' returned inaccurate pairs "

@@ -224,7 +224,7 @@ def _certified(stiffness, mass, raw: RawPairs, name: str, seconds: float,
     repaired = 0
     for attempt in range(MAX_REPAIRS + 1):
         checked = finalise(stiffness, mass, lam, phi, name, seconds,
-                           raw.blocks if attempt == 0 else None)
+                           raw.blocks if attempt == 0 else None, overwrite=True)
         deviation = float(checked.info["orthonormality"])
         if raw.certificate is not None and attempt == 0:
             c = raw.certificate
