@@ -3,9 +3,11 @@ invariances, and the global-α metric inside the model."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 
 import numpy as np
+import pandas as pd
 import pytest
 from conftest import REPO
 
@@ -62,3 +64,66 @@ def test_operator_uses_the_frozen_weights(sphere3):
 def test_no_parameters_and_no_fit(name):
     method = registry.get(name)
     assert method.parameters == () and not method.fitted
+
+
+def test_shared_tuning_checkpoints_every_accepted_round(sphere2, sphere3):
+    """tune_shared hands every accepted θ to ``checkpoint``; the last one is the result, and
+    its value is the exact mean log-ratio at that θ (1e-9: the same solves repeated)."""
+    from shaperep.fitting.shared_tuning import TrainingShape, tune_shared
+    from shaperep.fitting.tuning import exact_score, tuned_conformal
+    from shaperep.spectral.eigen import solve_eigenbasis
+
+    k, shapes = 20, []
+    for mesh in (sphere2, sphere3):
+        family = tuned_conformal(mesh, 0)
+        lbo = solve_eigenbasis(*family.operators(np.zeros(1)), k).eigenvectors
+        shapes.append(TrainingShape(mesh.name or str(mesh.n_vertices), family, mesh.vertices,
+                                    k, exact_score(family, np.zeros(1), lbo, mesh.vertices,
+                                                   "area")))
+    seen = []
+    result = tune_shared(shapes, np.array([0.9]), np.array([0.0]), np.array([1.0]),
+                         max_rounds=3, checkpoint=seen.append)
+    accepted = [h for h in result.history[1:] if h["accepted"]]
+    assert len(seen) == len(accepted) >= 1  # from α = 0.9 the first step improves
+    assert [s.theta.tolist() for s in seen] == [h["theta"] for h in accepted]
+    assert seen[-1].theta.tolist() == result.theta.tolist() and seen[-1].value == result.value
+    assert result.value < result.history[0]["value"]
+    again = np.mean([np.log(exact_score(s.family, result.theta, solve_eigenbasis(
+        *s.family.operators(result.theta), s.anchor_k).eigenvectors[:, :k], s.x, "area")
+        / s.reference) for s in shapes])
+    assert abs(again - result.value) < 1e-9
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location(
+        "train_learned_conformal", REPO / "benchmarks" / "train_learned_conformal.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_report_marks_each_goal_met_or_missed_by_its_amount():
+    script = _script()
+    assert script.goal(-28.44, -10.0) == "-28.4 % (met)"
+    assert script.goal(8.6, 0.0) == "+8.6 % (missed by 8.6 pts)"
+    assert script.goal(-5.0, -10.0) == "-5.0 % (missed by 5.0 pts)"
+    ratios = {"a": (0.5, 1.0, 0.6), "b": (2.0, 2.0, 1.0)}  # learned, global α, own α
+    frame = pd.DataFrame([{"mesh": m, "metric": metric, "log_ratio": np.log(r),
+                           "categories": "cad" if m == "a" else None}
+                          for m, rs in ratios.items()
+                          for metric, r in zip(("learned", "global_alpha", "own_best_alpha"), rs,
+                                               strict=True)])
+    rows = script.report(frame).splitlines()
+    # all: geometric means 1.0, 1.414, 0.775: −29.3 % vs global α, +29.1 % vs own α
+    assert rows[2].startswith("| all | 2 | 1.000 | 1.414 | 0.775 | -29.3 % (met) | "
+                              "+29.1 % (missed by 29.1 pts) | 1 of 2 | 1 of 2 |")
+    assert rows[3] == ("| cad | 1 | 0.500 | 1.000 | 0.600 | -50.0 % (met) | -16.7 % (met) "
+                       "| 1 of 1 | 1 of 1 |")
+
+
+def test_committed_training_stages_add_up():
+    stages = _script().stages_of(FROZEN["training"])
+    assert sum(s["rounds"] if "rounds" in s else s["rounds_accepted"] for s in stages) \
+        == FROZEN["training"]["rounds"]
+    assert sum(s["exact_solves"] for s in stages) == FROZEN["training"]["exact_solves"]
+    assert abs(sum(s["cpu_seconds"] for s in stages) - FROZEN["training"]["cpu_seconds"]) < 0.2

@@ -56,8 +56,12 @@ def tune_shared(shapes: Sequence[TrainingShape], theta0: np.ndarray, lower: np.n
                 upper: np.ndarray, *, objective: str = "area", radius: float = 0.25,
                 max_radius: float = 1.0, max_rounds: int = 4, inner_maxiter: int = 25,
                 rtol: float = 1e-3, solve: Callable = solve_eigenbasis,
-                progress: Callable[[str], None] | None = None) -> SharedResult:
-    """Minimise the mean log-ratio over ``shapes`` of the shared θ within [lower, upper]."""
+                progress: Callable[[str], None] | None = None,
+                checkpoint: Callable[[SharedResult], None] | None = None) -> SharedResult:
+    """Minimise the mean log-ratio over ``shapes`` of the shared θ within [lower, upper].
+
+    ``checkpoint``, when given, receives the result so far after every accepted round (so a
+    run stopped for time keeps its last accepted θ)."""
     start = time.perf_counter()
     say = progress or (lambda text: None)
     solves = [0]
@@ -112,5 +116,8 @@ def tune_shared(shapes: Sequence[TrainingShape], theta0: np.ndarray, lower: np.n
             f"{'accepted' if accepted else 'rejected'}, θ = {np.round(candidate, 4).tolist()}")
         if accepted:
             theta, value, ratios, anchors = candidate, cand_value, cand_ratios, cand_anchors
+            if checkpoint is not None:
+                checkpoint(SharedResult(theta, value, ratios, list(history), solves[0],
+                                        time.perf_counter() - start))
         radius = next_radius(radius, ratio, accepted, at_box, max_radius)
     return SharedResult(theta, value, ratios, history, solves[0], time.perf_counter() - start)
