@@ -24,9 +24,16 @@ Protocol
   pooled area-weighted spread on the training half), started at the global α* (w_1 = α* s_1
   / 2, the rest 0, which *is* the global-α metric), trust region of
   :mod:`shaperep.fitting.shared_tuning` (reduced models of tuning.py, exact re-anchoring).
-- Held-out report, per category and overall: mean log-ratio to the LBO and the median ratio,
-  for the learned metric, the training-chosen global α and each test shape's own best α (the
-  package's α search on that shape).
+  The model so far is written to ``OUT/learned_conformal.checkpoint.json`` after every
+  accepted round; ``--warm-start`` continues a model's rounds (same split, scales, global α)
+  and adds its cost to the recorded one (``training.stages``).
+- Held-out report, per category and overall: geometric-mean ratio to the LBO for the learned
+  metric, the training-chosen global α and each test shape's own best α (the package's α
+  search on that shape), each goal marked met or missed by its measured amount.
+
+Training rewrites the frozen weights, which moves the ``learned-conformal`` rows of
+tests/golden/fast.csv, the pose-ceiling table's learned row and the real35 leaderboard: adopt
+new weights together with those (the golden rows regenerated, the reason in the commit).
 """
 
 from __future__ import annotations
@@ -295,7 +302,10 @@ def main() -> None:
                         help="continue the committed weights' training (same split, scales "
                              "and global α) for --rounds more rounds")
     parser.add_argument("--skip-training", action="store_true",
-                        help="evaluate the committed weights only")
+                        help="evaluate the committed weights (or --weights) only")
+    parser.add_argument("--weights", type=Path, default=WEIGHTS,
+                        help="the model --skip-training evaluates or --warm-start continues "
+                             "(default: the frozen one; e.g. a checkpoint)")
     parser.add_argument("--baselines", type=Path,
                         help="an earlier held-out CSV of the same split and global α: its "
                              "global-α and own-best-α rows are reused, only the learned "
@@ -314,9 +324,9 @@ def main() -> None:
     print(f"seed {SEED}: train {', '.join(train_names)}\n         test {', '.join(test_names)}",
           flush=True)
     if args.skip_training:
-        model = json.loads(WEIGHTS.read_text())
+        model = json.loads(args.weights.read_text())
     else:
-        warm = json.loads(WEIGHTS.read_text()) if args.warm_start else None
+        warm = json.loads(args.weights.read_text()) if args.warm_start else None
         model = train(train_names, cache, args.rounds, warm,
                       checkpoint=out / "learned_conformal.checkpoint.json", test=test_names)
         WEIGHTS.write_text(json.dumps(model, indent=1) + "\n")
