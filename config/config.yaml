@@ -43,10 +43,8 @@ methods:
   curvedness: {alpha: auto}        # (κ1²+κ2²)/2 (igl quadric, radius 3): not in the paper
   robust-lbo: {}                   # the field's other bases, beside the paper's
   lbo-full-mass: {}
-  # beyond the paper (docs/beyond.md): fitted to each shape at its k; n_params in every row
-  fragments: {params: {parts: 12, width: 0.4}}
-  tuned-conformal: {alpha: 0.4, params: {m: 20, max_solves: 6}}
-  hamiltonian: {params: {m: 20, max_solves: 6}}
+  # beyond the paper, the per-shape fits (fragments, tuned-conformal, hamiltonian: minutes
+  # each at k = 500) are the overlay config/beyond.yaml (docs/beyond.md)
   ofp: {}                          # Maggioli et al. 2021: eigen-products, orthonormalised
   learned-conformal: {}            # weights learned on real35's training half, frozen
 
@@ -75,7 +73,7 @@ gallop:
   reference: horse     # one basis per method, from this entry of `meshes`
   k: 300
   close_holes: true
-  methods: [interpolated, graph-laplacian, fragments, tuned-conformal, hamiltonian]
+  methods: [interpolated, graph-laplacian]     # config/beyond.yaml adds the fitted bases
   poses: [horse_gallop_01, horse_gallop_02, horse_gallop_03, horse_gallop_04,
           horse_gallop_05, horse_gallop_06, horse_gallop_07, horse_gallop_08,
           horse_gallop_09, horse_gallop_10, horse_gallop_11, horse_gallop_12,
@@ -121,20 +119,6 @@ figures:
     mesh: centaur
     title: "Fig 7: centaur"
     panels: [graph-laplacian, lbo, "curve:interpolated+curvedness", interpolated, curvedness]
-  # beyond the paper (docs/beyond.md): the best global α beside the fitted bases (with the
-  # fragments' partition)
-  beyond-horse:
-    mesh: horse
-    title: "Beyond: horse"
-    panels: [interpolated, fragments, tuned-conformal, hamiltonian]
-  beyond-armadillo:
-    mesh: armadillo
-    title: "Beyond: armadillo"
-    panels: [interpolated, fragments, tuned-conformal, hamiltonian]
-  beyond-centaur:
-    mesh: centaur
-    title: "Beyond: centaur"
-    panels: [interpolated, fragments, tuned-conformal, hamiltonian]
 
 # Sensitivity sweep (not part of `all`): `snakemake --cores 2 sensitivity` →
 # results/tables/sensitivity.csv and results/figures/sensitivity.png. Every quantity is one of

@@ -24,7 +24,7 @@ import pytest
 import yaml
 from demo_runs import copy_run
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
+from snakemake.utils import update_config, validate
 
 from shaperep import registry
 from shaperep.harness.plan import PRIORITY_MESH, PlanError, WorkflowPlan
@@ -55,8 +55,12 @@ def assert_panels(png: Path, expected: int) -> None:
     assert expected <= runs <= expected + 1, f"{png.name}: {runs} coloured column runs"
 
 
-def load(name: str) -> dict:
-    return yaml.safe_load((ROOT / "config" / name).read_text())
+def load(*names: str) -> dict:
+    """A config file, or several merged in order as ``--configfile A B`` merges them."""
+    config: dict = {}
+    for name in names:
+        update_config(config, yaml.safe_load((ROOT / "config" / name).read_text()))
+    return config
 
 
 def workflow_copy(dest: Path) -> Path:
@@ -72,9 +76,10 @@ def run(args: list[str], cwd: Path, timeout: float = 300) -> subprocess.Complete
                           text=True, timeout=timeout)
 
 
-@pytest.mark.parametrize("name", ["config.yaml", "paper.yaml", "demo.yaml"])
-def test_shipped_configs_are_valid_and_plan(name):
-    config = load(name)
+@pytest.mark.parametrize("names", [("config.yaml",), ("paper.yaml",), ("demo.yaml",),
+                                   ("config.yaml", "beyond.yaml")])
+def test_shipped_configs_are_valid_and_plan(names):
+    config = load(*names)
     validate(config, str(SCHEMA))
     plan = WorkflowPlan(config)
     assert plan.searched()
@@ -96,10 +101,26 @@ def test_the_paper_config_is_the_full_config_restricted_to_the_paper():
     assert sorted(paper["figures"]) == [f"fig{i}" for i in range(1, 8)]  # + fig8: the gallop
 
 
+def test_the_beyond_overlay_adds_the_fitted_bases_to_the_default_run():
+    """config/beyond.yaml on top of config/config.yaml: the three per-shape fits on every mesh,
+    in the gallop and in their figures; the default run itself has none of them (its
+    10-minute goal, docs/performance.md) and is otherwise unchanged by the overlay."""
+    fitted = set(load("beyond.yaml")["methods"])
+    assert len(fitted) == 3  # fragments, tuned-conformal, hamiltonian (docs/beyond.md)
+    default, beyond = WorkflowPlan(load("config.yaml")), WorkflowPlan(
+        load("config.yaml", "beyond.yaml"))
+    assert not fitted & set(default.methods) and fitted <= set(beyond.methods)
+    assert all(registry.get(m).fitted for m in fitted)
+    assert set(beyond.methods) - set(default.methods) == fitted
+    assert fitted <= set(beyond.gallop["methods"])
+    for key in default.methods:
+        assert default.request("centaur", key) == beyond.request("centaur", key), key
+
+
 def test_solver_jobs_are_prioritised_by_expected_work():
     """The scheduler starts the longest jobs first: meshes, then α searches and fits by
     n·k·solves (centaur before armadillo before horse), then single solves."""
-    plan = WorkflowPlan(load("config.yaml"))
+    plan = WorkflowPlan(load("config.yaml", "beyond.yaml"))
     searches = {m: plan.priority(m, "interpolated") for m in ("horse", "armadillo", "centaur")}
     assert searches["centaur"] > searches["armadillo"] > searches["horse"]
     assert plan.priority("horse", "lbo") < searches["horse"]
