@@ -169,7 +169,8 @@ def test_check_names_the_methods_without_rows_and_still_checks_the_rest(golden, 
     others = [m for m in regression.shipped_methods() if m != name]
     assert f"no golden rows yet for {', '.join(others)}" in out and "rows match" in out
     moved = pd.read_csv(table)
-    moved.loc[0, "mse"] *= 1 + 1e-5
+    # a procedural row: checked with or without the mirror (the horse rows need it)
+    moved.loc[moved["mesh"].str.startswith("procedural:").idxmax(), "mse"] *= 1 + 1e-5
     regression.write_csv_exact(moved, table)
     assert regression.run("check", table) == 1
 

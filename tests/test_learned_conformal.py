@@ -16,8 +16,8 @@ from shaperep.geometry.curvature import gaussian_curvature, regularised_abs
 from shaperep.geometry.features import FEATURES, raw_features
 
 FROZEN = json.loads((REPO / "shaperep" / "data" / "learned_conformal.json").read_text())
-# the weights after two more warm-started rounds, not adopted (their golden rows would move)
-STAGE2 = json.loads((REPO / "shaperep" / "data" / "learned_conformal_stage2.json").read_text())
+# stage 1's weights (one round), which the frozen model (stage 2) continued
+STAGE1 = json.loads((REPO / "shaperep" / "data" / "learned_conformal_stage1.json").read_text())
 
 
 def test_frozen_model_is_small_and_states_its_split_and_cost():
@@ -123,7 +123,7 @@ def test_report_marks_each_goal_met_or_missed_by_its_amount():
                        "| 1 of 1 | 1 of 1 |")
 
 
-@pytest.mark.parametrize("model", [FROZEN, STAGE2], ids=["frozen", "stage2"])
+@pytest.mark.parametrize("model", [FROZEN, STAGE1], ids=["frozen", "stage1"])
 def test_committed_training_stages_add_up(model):
     stages = _script().stages_of(model["training"])
     assert sum(s["rounds"] if "rounds" in s else s["rounds_accepted"] for s in stages) \
@@ -132,13 +132,13 @@ def test_committed_training_stages_add_up(model):
     assert abs(sum(s["cpu_seconds"] for s in stages) - model["training"]["cpu_seconds"]) < 0.2
 
 
-def test_stage2_continues_the_frozen_model():
-    """Same split, features, scales and global α; it starts where the frozen model ends (its
-    exact value there recomputed: −0.5356 to 1e-4, the frozen weights printed to 4 decimals)
-    and trains lower; 2 rounds more, its cost the frozen one's plus its own stage."""
-    assert all(STAGE2[key] == FROZEN[key] for key in ("features", "scales", "eps", "radius",
+def test_the_frozen_model_continues_stage_1():
+    """The frozen model (stage 2) has stage 1's split, features, scales and global α; it starts
+    where stage 1 ends (its exact value there recomputed: −0.5356 to 1e-4, stage 1's weights
+    printed to 4 decimals) and trains lower; 2 rounds more, its cost stage 1's plus its own."""
+    assert all(FROZEN[key] == STAGE1[key] for key in ("features", "scales", "eps", "radius",
                                                       "smoothing", "n_params"))
-    before, after = FROZEN["training"], STAGE2["training"]
+    before, after = STAGE1["training"], FROZEN["training"]
     assert all(after[key] == before[key] for key in ("train", "test", "seed", "global_alpha",
                                                      "global_alpha_value"))
     warm = after["stages"][-1]
@@ -146,4 +146,4 @@ def test_stage2_continues_the_frozen_model():
     assert after["learned_value"] == warm["value"] < before["learned_value"]
     assert after["rounds"] == before["rounds"] + warm["rounds_accepted"] == 3
     assert after["cpu_seconds"] == pytest.approx(before["cpu_seconds"] + warm["cpu_seconds"])
-    assert all(abs(w) <= 1.5 for w in STAGE2["weights"])
+    assert all(abs(w) <= 1.5 for w in FROZEN["weights"])
