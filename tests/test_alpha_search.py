@@ -142,3 +142,58 @@ def test_reduced_gram_by_syrk_equals_the_dense_product(sphere4):
     np.testing.assert_allclose(model._gram(d), dense, rtol=0, atol=1e-13 * np.abs(dense).max())
     np.testing.assert_allclose(np.triu(model._gram_upper(d)), np.triu(dense), rtol=0,
                                atol=1e-13 * np.abs(dense).max())
+
+
+# ---------------------------------------------------------------- the search's budget knobs
+# (config alpha_search.anchors / .refines; docs/benchmark.md, "Cost of the whole benchmark")
+
+
+def test_default_budget_is_the_five_anchor_search(sphere3):
+    """The defaults (anchors 5, refines 3) are the search as it was before the knobs: on the
+    642-vertex sphere at k = 30 the exact solves, α* and its error recorded from the search
+    before the knobs existed (17 Dec 2026), and the same samples with the knobs spelt out."""
+    build = _build(sphere3)
+    found = search_alpha(sphere3, build, 30, projection="metric", measure="area",
+                         solve=CountingSolve())
+    spelt = search_alpha(sphere3, build, 30, projection="metric", measure="area",
+                         solve=CountingSolve(), anchors=len(ANCHORS), refines=MAX_REFINE)
+    assert found.engine == "subspace" and found.samples == spelt.samples
+    exact = [(s.alpha, s.stage) for s in found.samples if s.stage != "approx"]
+    assert [a for a, stage in exact if stage == "grid"] == list(ANCHORS)
+    assert [stage for _, stage in exact] == ["grid"] * 5 + ["refine"]
+    assert found.n_approx == 21
+    assert found.alpha == pytest.approx(0.47457753214, abs=1e-6)
+    assert found.mse == pytest.approx(0.003863526535, rel=1e-6)
+
+
+def test_reduced_budget_three_anchors_one_refine(sphere3):
+    """anchors 3, refines 1 (config/benchmark.yaml): 4 exact solves instead of 6–8; α* within
+    0.01 of the full search's and its error within 0.1 % (measured: +0.0045 in α, +0.044 %)."""
+    build = _build(sphere3)
+    full = search_alpha(sphere3, build, 30, projection="metric", measure="area",
+                        solve=CountingSolve())
+    solve = CountingSolve()
+    cheap = search_alpha(sphere3, build, 30, projection="metric", measure="area", solve=solve,
+                         anchors=3, refines=1)
+    assert solve.calls == cheap.n_solves == 4
+    assert [s.alpha for s in cheap.samples if s.stage == "grid"] == [0.0, 0.5, 1.0]
+    assert cheap.mse == min(s.mse for s in cheap.samples if s.stage != "approx")
+    assert abs(cheap.alpha - full.alpha) < 0.01
+    assert full.mse <= cheap.mse <= full.mse * 1.001
+
+
+def test_budget_knobs_are_checked():
+    from shaperep.errors import OptionError
+    from shaperep.harness.request import RunRequest
+    from shaperep.spectral.alpha import anchor_grid
+
+    assert anchor_grid(5) == ANCHORS and anchor_grid(3) == (0.0, 0.5, 1.0)
+    request = RunRequest.create("procedural:bumpy-sphere:2", "interpolated", 10, alpha="auto",
+                                anchors=3, refines=1)
+    assert (request.method.anchors, request.method.refines) == (3, 1)
+    assert RunRequest.from_dict(request.to_dict()) == request
+    defaults = RunRequest.create("procedural:bumpy-sphere:2", "interpolated", 10).method
+    assert (defaults.anchors, defaults.refines) == (len(ANCHORS), MAX_REFINE)
+    for bad in ({"anchors": 2}, {"refines": 0}, {"anchors": 3.5}):
+        with pytest.raises(OptionError, match="anchors|refines"):
+            RunRequest.create("procedural:bumpy-sphere:2", "interpolated", 10, **bad)

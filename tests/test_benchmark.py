@@ -259,7 +259,9 @@ def test_benchmark_config_is_schema_valid_and_complete():
         validate(config, str(REPO / "workflow" / "schemas" / "config.schema.yaml"))
         spec = config["collections"]["real35"]
         assert len(spec["meshes"]) == 35 and set(spec["meshes"]) <= set(catalog.registry())
-        assert spec["k"] == {"fraction": 0.10, "min": 20, "max": 500}
+        # k capped at 100 and the reduced α search: the cost goal (docs/benchmark.md)
+        assert spec["k"] == {"fraction": 0.10, "min": 20, "max": 100}
+        assert config["alpha_search"] == {"xtol": 0.02, "anchors": 3, "refines": 1}
         assert config["benchmark"]["levels"] == [0.01, 0.03, 0.10]
     bench = yaml.safe_load((REPO / "config" / "benchmark.yaml").read_text())
     from shaperep import registry

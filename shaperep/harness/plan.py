@@ -128,12 +128,15 @@ class WorkflowPlan:
                     close_holes=bool(spec["close_holes"]), components=spec["components"],
                     k_fraction=spec.get("k_fraction"), k_min=int(spec.get("k_min", 1)),
                     xtol=float(self.config["alpha_search"]["xtol"]),
+                    anchors=self.config["alpha_search"]["anchors"],
+                    refines=self.config["alpha_search"]["refines"],
                     label=method, mesh_label=mesh)
             except OptionError as exc:  # worded with the config's keys
                 raise PlanError(f"{where} on mesh {mesh!r}: " + exc.worded({
                     "alpha": f"meshes.{mesh}.alpha.{method} / {where}.alpha",
                     "params": f"{where}.params", "k": f"meshes.{mesh}.k",
-                    "xtol": "alpha_search.xtol", "k_policy": "k_policy"})) from None
+                    "xtol": "alpha_search.xtol", "anchors": "alpha_search.anchors",
+                    "refines": "alpha_search.refines", "k_policy": "k_policy"})) from None
             except ShapeRepError as exc:
                 raise PlanError(f"{where} on mesh {mesh!r}: {exc}") from None
         return self._requests[key]

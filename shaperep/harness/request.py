@@ -6,7 +6,8 @@ piece                   what it says
 :class:`MeshPrep`       which mesh (a spec) and how it is prepared before any operator:
                         ``close_holes``, ``normalise``, ``components``
 :class:`MethodSpec`     which method, its parameters (resolved, without α), α (a number,
-                        ``"auto"`` for the α search, or None) and the search's ``xtol``
+                        ``"auto"`` for the α search, or None) and the search's ``xtol``,
+                        ``anchors`` and ``refines``
 :class:`Evaluation`     how the result is scored: ``k`` (or a k rule), ``projection``,
                         ``measure``, and ``k_policy`` when k cuts an eigenvalue cluster
 :class:`Execution`      how the numerics run: the eigen ``solver`` and its ``threads``
@@ -38,7 +39,7 @@ from shaperep.errors import OptionError
 from shaperep.geometry.mesh import NORMALISATIONS
 from shaperep.geometry.validation import COMPONENT_POLICIES
 from shaperep.harness.conventions import DEFAULT_CONVENTIONS, Conventions, get_conventions
-from shaperep.spectral.alpha import DEFAULT_XTOL
+from shaperep.spectral.alpha import ANCHORS, DEFAULT_XTOL, MAX_REFINE
 from shaperep.spectral.eigen import DEFAULT_SOLVER, check_solver
 from shaperep.spectral.projection import MEASURES, PROJECTIONS
 
@@ -87,16 +88,21 @@ class MeshPrep:
 class MethodSpec:
     """The method (``name``, registered), its parameters fully resolved (declared defaults,
     the convention's, then the user's) without α, and α: a float, ``"auto"`` (the α search,
-    to relative tolerance ``xtol``) or None (the method has no α)."""
+    to relative tolerance ``xtol`` with ``anchors`` exact anchors and at most ``refines``
+    refining solves: :func:`~shaperep.spectral.alpha.search_alpha`) or None (the method has
+    no α)."""
 
     name: str
     params: Mapping[str, Any] = field(default_factory=dict)
     alpha: float | str | None = None
     xtol: float = DEFAULT_XTOL
+    anchors: int = len(ANCHORS)
+    refines: int = MAX_REFINE
 
     @classmethod
     def create(cls, plugin: Any, bundle: Conventions, params: Mapping[str, Any] | None,
-               alpha: float | str | None, xtol: float = DEFAULT_XTOL) -> MethodSpec:
+               alpha: float | str | None, xtol: float = DEFAULT_XTOL,
+               anchors: int = len(ANCHORS), refines: int = MAX_REFINE) -> MethodSpec:
         """Check α against the method (and a second α in ``params``), resolve the
         parameters; raise OptionError (or the parameter's MethodError)."""
         params = dict(params or {})
@@ -122,7 +128,13 @@ class MethodSpec:
         resolved.pop("alpha", None)
         if not 0 < float(xtol) < 0.5:
             raise OptionError("xtol", "{xtol} must be in (0, 0.5), got {value!r}", value=xtol)
-        return cls(plugin.name, resolved, alpha, float(xtol))
+        if isinstance(anchors, bool) or int(anchors) != anchors or anchors < 3:
+            raise OptionError("anchors", "{anchors} must be an integer ≥ 3, got {value!r}",
+                              value=anchors)
+        if isinstance(refines, bool) or int(refines) != refines or refines < 1:
+            raise OptionError("refines", "{refines} must be an integer ≥ 1, got {value!r}",
+                              value=refines)
+        return cls(plugin.name, resolved, alpha, float(xtol), int(anchors), int(refines))
 
     @property
     def searches_alpha(self) -> bool:
@@ -236,6 +248,7 @@ _FLAT = {"mesh": ("mesh", "spec"), "close_holes": ("mesh", "close_holes"),
          "normalise": ("mesh", "normalise"), "components": ("mesh", "components"),
          "method": ("method", "name"), "params": ("method", "params"),
          "alpha": ("method", "alpha"), "xtol": ("method", "xtol"),
+         "anchors": ("method", "anchors"), "refines": ("method", "refines"),
          **{name: ("evaluation", name) for name in ("k", "projection", "measure", "k_policy",
                                                     "k_fraction", "k_min")},
          "solver": ("execution", "solver"), "threads": ("execution", "threads"),
@@ -268,6 +281,8 @@ class RunRequest:
                normalise: str = "none",
                components: str = "refuse",
                xtol: float = DEFAULT_XTOL,
+               anchors: int = len(ANCHORS),
+               refines: int = MAX_REFINE,
                label: str = "",
                mesh_label: str = "",
                k_fraction: float | None = None,
@@ -282,7 +297,8 @@ class RunRequest:
                                        k_fraction, k_min)
         return cls(mesh=MeshPrep.create(mesh, bundle.close_holes if close_holes is None
                                         else close_holes, normalise, components),
-                   method=MethodSpec.create(plugin, bundle, params, alpha, xtol),
+                   method=MethodSpec.create(plugin, bundle, params, alpha, xtol, anchors,
+                                            refines),
                    evaluation=evaluation, execution=Execution.create(solver, threads),
                    labels=Labels(label or plugin.name, mesh_label, bundle.name))
 

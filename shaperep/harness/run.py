@@ -151,7 +151,7 @@ def _basis(request: RunRequest, mesh: Mesh, evaluation: Evaluation, alpha: float
 
         found = search_alpha(mesh, build, evaluation.k, projection=evaluation.projection,
                              measure=evaluation.measure, solve=solve_at, xtol=spec.xtol,
-                             progress=progress)
+                             anchors=spec.anchors, refines=spec.refines, progress=progress)
         basis = _k_policy(where, evaluation.k_policy, mesh.n_vertices, found.basis,
                           lambda k2: solve_at(*build(found.alpha), k2))
         return basis.with_info(**provenance(found.alpha),

@@ -7,10 +7,11 @@ again). α* is always the best *exactly evaluated* α.
 
 Two engines, chosen by problem size (:func:`worth_subspace`):
 
-``subspace`` (meshes above the dense limit with n > 4k; at most 5 + :data:`MAX_REFINE` = 8
-exact solves):
+``subspace`` (meshes above the dense limit with n > 4k; at most ``anchors`` + ``refines`` =
+5 + :data:`MAX_REFINE` = 8 exact solves by default):
 
-1. exact solves at α ∈ :data:`ANCHORS` = {0, ¼, ½, ¾, 1} (stage ``grid``): an exact bracket;
+1. exact solves at ``anchors`` equispaced α in [0, 1] (default :data:`ANCHORS` = {0, ¼, ½, ¾,
+   1}; stage ``grid``): an exact bracket;
 2. approximate samples (stage ``approx``, :class:`~shaperep.spectral.reduced.ReducedModel`:
    Rayleigh–Ritz in the span of the two exact bases around each α) on an 11-point grid inside
    the bracket, then Brent on that approximation — only there: an approximate sample costs a
@@ -18,7 +19,11 @@ exact solves):
    the curve the exact anchors already show;
 3. an exact solve at the approximate minimiser (stage ``refine``), a local approximate curve
    on ±:data:`LOCAL` around it, and a move to its minimiser while that moves by more than
-   xtol/2 (at most :data:`MAX_REFINE` times).
+   xtol/2 (at most ``refines`` = :data:`MAX_REFINE` times).
+
+The two budgets are the config's ``alpha_search.anchors`` and ``alpha_search.refines``: fewer
+anchors widen the bracket the approximate curve is drawn in (its subspace then spans bases
+further apart), fewer refines stop earlier; α* stays the best exactly evaluated α either way.
 
 Exact bases are solved with k + a margin (:func:`extended_k`) so the subspace also holds the
 pairs just above the truncation index that cross it as α moves; the basis returned is the
@@ -102,17 +107,34 @@ def worth_subspace(n_vertices: int, k: int, dense_limit: int = 600) -> bool:
     return n_vertices > dense_limit and n_vertices > 4 * k
 
 
+def anchor_grid(anchors: int = len(ANCHORS)) -> tuple[float, ...]:
+    """The subspace search's exact anchors: ``anchors`` ≥ 3 equispaced α in [0, 1].
+
+    >>> anchor_grid() == ANCHORS, anchor_grid(3)
+    (True, (0.0, 0.5, 1.0))
+    """
+    if int(anchors) < 3:
+        raise ValueError(f"the α search needs at least 3 anchors (got {anchors})")
+    return tuple(float(a) for a in np.linspace(0.0, 1.0, int(anchors)))
+
+
 def search_alpha(mesh: Mesh, build: Build, k: int, *, projection: str, measure: str,
-                 solve: Solve, xtol: float = DEFAULT_XTOL,
+                 solve: Solve, xtol: float = DEFAULT_XTOL, anchors: int = len(ANCHORS),
+                 refines: int = MAX_REFINE,
                  progress: Callable[[AlphaSample], None] | None = None) -> AlphaSearchResult:
     """Minimise the k-term error of ``measure`` (``projection``) over α ∈ [0, 1].
 
     ``build(α)`` gives (stiffness, mass) of the method at α; ``solve(S, M, k)`` an exact
-    basis. ``progress`` is called with every sample as it is evaluated.
+    basis. ``anchors`` (≥ 3) and ``refines`` (≥ 1) are the subspace engine's exact solves:
+    the equispaced anchors (:func:`anchor_grid`) and the most refining solves; the defaults
+    are :data:`ANCHORS` and :data:`MAX_REFINE` (the small-problem ``exact`` engine ignores
+    them). ``progress`` is called with every sample as it is evaluated.
     """
+    if int(refines) < 1:
+        raise ValueError(f"the α search needs at least 1 refining solve (got {refines})")
     if worth_subspace(mesh.n_vertices, k):
         return _SubspaceSearch(mesh, build, k, projection, measure, solve, xtol,
-                               progress).run()
+                               progress, anchor_grid(anchors), int(refines)).run()
     return _exact_search(mesh, build, k, projection, measure, solve, xtol, progress)
 
 
@@ -149,8 +171,10 @@ def _exact_search(mesh, build, k, projection, measure, solve, xtol, progress):
 class _SubspaceSearch:
     """State of one subspace search (see the module docstring)."""
 
-    def __init__(self, mesh, build, k, projection, measure, solve, xtol, progress):
+    def __init__(self, mesh, build, k, projection, measure, solve, xtol, progress,
+                 anchors=ANCHORS, refines=MAX_REFINE):
         self.mesh, self.build, self.k = mesh, build, k
+        self.anchors, self.refines = tuple(anchors), int(refines)
         self.projection, self.measure, self.solve = projection, measure, solve
         self.xtol, self.progress = xtol, progress
         self.k_ext = extended_k(k, mesh.n_vertices)
@@ -229,11 +253,12 @@ class _SubspaceSearch:
         from scipy.optimize import minimize_scalar
 
         # 1. exact coarse grid: brackets the minimum with exact values
-        for a in ANCHORS:
+        anchors = self.anchors
+        for a in anchors:
             self.solve_exact(a, "grid")
-        best = min(ANCHORS, key=lambda a: self.exact[a][1])
-        i = ANCHORS.index(best)
-        low, high = ANCHORS[max(i - 1, 0)], ANCHORS[min(i + 1, len(ANCHORS) - 1)]
+        best = min(anchors, key=lambda a: self.exact[a][1])
+        i = anchors.index(best)
+        low, high = anchors[max(i - 1, 0)], anchors[min(i + 1, len(anchors) - 1)]
         # 2. the curve approximately inside the bracket (where it places the next solves;
         #    outside it the exact anchors draw the curve), then Brent on the approximation
         grid = np.linspace(low, high, BRACKET_GRID)
@@ -245,7 +270,7 @@ class _SubspaceSearch:
         alpha = min([(float(found.fun), float(found.x)), (values[j], float(grid[j]))])[1]
         # 3. exact solves at the approximate minimiser, re-approximated around each new exact
         #    basis, until the minimiser stops moving
-        for _ in range(MAX_REFINE):
+        for _ in range(self.refines):
             self.solve_exact(alpha, "refine")
             centre = round(float(alpha), 12)
             local = centre + np.arange(-LOCAL, LOCAL + 1e-12, LOCAL_STEP)

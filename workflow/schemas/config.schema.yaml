@@ -108,7 +108,7 @@ properties:
     type: object
     description: >-
       the α search (shaperep.spectral.alpha) minimises each method's own measure and
-      projection; xtol is its tolerance in α
+      projection; xtol is its tolerance in α, anchors and refines its exact solves
     default: {}
     properties:
       xtol:
@@ -117,6 +117,20 @@ properties:
         maximum: 0.5
         default: 0.005
         description: the α search's tolerance in α (shaperep.spectral.alpha.DEFAULT_XTOL)
+      anchors:
+        type: integer
+        minimum: 3
+        default: 5
+        description: >-
+          exact anchors of the subspace α search, equispaced in [0, 1]
+          (shaperep.spectral.alpha.ANCHORS; 3 is {0, ½, 1})
+      refines:
+        type: integer
+        minimum: 1
+        default: 3
+        description: >-
+          at most this many refining exact solves after the anchors
+          (shaperep.spectral.alpha.MAX_REFINE)
     additionalProperties: false
   mse_vs_k:
     type: array

@@ -18,13 +18,14 @@ and the smaller levels are prefixes of that basis (as ``mse_vs_k`` is for the pa
 
 from __future__ import annotations
 
+import csv
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from shaperep import registry
 from shaperep.errors import ShapeRepError
@@ -32,8 +33,11 @@ from shaperep.harness.joblog import log
 from shaperep.harness.request import RunRequest
 from shaperep.harness.rows import SCORE_COLUMNS
 from shaperep.harness.run import execute, prepare
-from shaperep.io import atomic_path, write_csv
+from shaperep.io import atomic_path
 from shaperep.spectral.projection import Projector
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 STATUS_COLUMNS = ["status", "reason"]
 CLUSTER_COLUMNS = ["cluster_cut", "k_cluster_end"]
@@ -69,13 +73,43 @@ def _empty_row(r: RunRequest, status: str, reason: str, n_vertices: int | None) 
     return row
 
 
+def _cell(value: Any) -> str:
+    """A CSV cell as :func:`shaperep.io.write_csv` writes it: ``%.10g`` floats, empty for
+    None and NaN."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    if isinstance(value, float | np.floating):
+        return "%.10g" % value
+    return str(value)
+
+
+def write_rows(rows: Sequence[Mapping[str, Any]], out: str | Path) -> None:
+    """The job's rows as CSV (columns :data:`BENCH_COLUMNS`), atomically, without pandas (a
+    benchmark job would otherwise import it, ≈ 0.3 s of CPU, for one small table)."""
+    with atomic_path(out) as tmp, open(tmp, "w", newline="") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(BENCH_COLUMNS)
+        writer.writerows([_cell(row.get(c)) for c in BENCH_COLUMNS] for row in rows)
+
+
 def bench_job(request: Mapping[str, Any], fractions: Sequence[float], k_min: int,
               projections: Sequence[str], measures: Sequence[str], out: str | Path,
               errors_out: str | Path, keep_reconstruction: bool = False) -> pd.DataFrame:
+    """:func:`run_bench_job`, its rows as a DataFrame (columns :data:`BENCH_COLUMNS`)."""
+    import pandas as pd
+
+    rows = run_bench_job(request, fractions, k_min, projections, measures, out, errors_out,
+                         keep_reconstruction)
+    return pd.DataFrame(rows).reindex(columns=BENCH_COLUMNS)
+
+
+def run_bench_job(request: Mapping[str, Any], fractions: Sequence[float], k_min: int,
+                  projections: Sequence[str], measures: Sequence[str], out: str | Path,
+                  errors_out: str | Path, keep_reconstruction: bool = False) -> list[dict]:
     """Run one (mesh, method) of a benchmark collection and write its rows (``out``, columns
     :data:`BENCH_COLUMNS`) and its per-vertex errors (``errors_out``, an ``.npz`` with
     ``vertex_error`` (n,) float32 in the mesh's units at the largest level, ``k``, ``status``
-    and, if ``keep_reconstruction``, ``reconstructed`` (n, 3) float32).
+    and, if ``keep_reconstruction``, ``reconstructed`` (n, 3) float32); return the rows.
 
     ``request``: the plan's request with k = the largest level's cap (k_max). ``fractions``:
     the levels' fractions of n (:func:`k_levels`; ``k_min`` their floor). The rows cover every
@@ -119,11 +153,10 @@ def bench_job(request: Mapping[str, Any], fractions: Sequence[float], k_min: int
         reason = " ".join(str(exc).split())
         rows = [_empty_row(r, "failed", reason, n_vertices)]
         log.warning("%s %s: failed: %s", mesh_label, label, reason)
-    frame = pd.DataFrame(rows).reindex(columns=BENCH_COLUMNS)
-    write_csv(frame, out)
+    write_rows(rows, out)
     with atomic_path(errors_out) as tmp, open(tmp, "wb") as fh:
         np.savez_compressed(fh, **errors)
-    return frame
+    return rows
 
 
 def _progress(measure: str):
