@@ -25,13 +25,20 @@ WIDTH = Parameter("width", 0.4, "blend half-width, fraction of √(area / P)",
 #: not import the fitting stack (tests/test_startup.py checks that the two agree).
 PARTITION = Parameter("partition", "spectral", "how the surface is cut",
                       choices=("spectral", "geodesic"))
+#: the per-part α search's cost (each value one local solve per part; docs/benchmark.md sizes
+#: the real35 benchmark with them)
+ALPHA_GRID = Parameter("alpha_grid", 6, "α_p values per part in the grid search, equispaced in "
+                       "[0, 1] (then ± half a step around the best)", low=2, high=21)
+ALPHA_SWEEPS = Parameter("alpha_sweeps", 1, "coordinate sweeps α_p ± 0.1 on the exact joint "
+                         "error after the grid search", low=0, high=5)
 
 
 def fit(context):
     from shaperep.fitting.fitted import fit_fragments  # loads when a fit runs, not at listing
 
     p = context.params
-    return fit_fragments(context, int(p["parts"]), p["width"], p["partition"], p["eps"])
+    return fit_fragments(context, int(p["parts"]), p["width"], p["partition"], p["eps"],
+                         alpha_grid=int(p["alpha_grid"]), alpha_sweeps=int(p["alpha_sweeps"]))
 
 
 METHOD = Method(
@@ -41,7 +48,7 @@ METHOD = Method(
     operator=None,
     fit=fit,
     fits=FRAGMENT_SCORES,
-    parameters=(PARTS, WIDTH, PARTITION, EPS),
+    parameters=(PARTS, WIDTH, PARTITION, EPS, ALPHA_GRID, ALPHA_SWEEPS),
     label="fragments",
     colour="purple",
     conventions={"principled": defaults(projection="area-optimal"),

@@ -195,5 +195,5 @@ def test_budget_knobs_are_checked():
     defaults = RunRequest.create("procedural:bumpy-sphere:2", "interpolated", 10).method
     assert (defaults.anchors, defaults.refines) == (len(ANCHORS), MAX_REFINE)
     for bad in ({"anchors": 2}, {"refines": 0}, {"anchors": 3.5}):
-        with pytest.raises(OptionError, match="anchors|refines"):
+        with pytest.raises(OptionError, match=r"anchors|refines"):
             RunRequest.create("procedural:bumpy-sphere:2", "interpolated", 10, **bad)

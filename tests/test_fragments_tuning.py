@@ -203,3 +203,20 @@ def test_band_gradient_matches_finite_differences(sphere2):
         assert value == pytest.approx(expected, rel=1e-12)
         fd = central_differences(lambda t, mdl=model: mdl(t)[0], theta)
         assert np.linalg.norm(grad - fd) <= 1e-6 * np.linalg.norm(fd)
+
+
+def test_fragments_alpha_search_budget(sphere3):
+    """The per-part α search's budget (alpha_grid, alpha_sweeps): the defaults (6, 1) are the
+    search as before; (3, 0) — config/benchmark.yaml's — makes 33 local solves instead of 53
+    on the 642-vertex sphere at k = 60 with 4 parts, for an area error 7.9 % higher (measured
+    17 Dec 2026; the test allows 10 %)."""
+    def fit(**budget):
+        basis = build_basis(sphere3, "fragments", 60, params={"parts": 4, **budget})
+        return basis.info["fit_solves"], score(sphere3, basis, 60, projection="area-optimal",
+                                                measure="area")
+
+    default, spelt, cheap = fit(), fit(alpha_grid=6, alpha_sweeps=1), fit(alpha_grid=3,
+                                                                          alpha_sweeps=0)
+    assert default == spelt and default[0] == 53
+    assert cheap[0] == 33
+    assert default[1] < cheap[1] <= 1.10 * default[1]

@@ -103,7 +103,7 @@ def fit_family(context: FitContext, family: Family, theta0: np.ndarray,
 
 
 def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
-                  eps: float) -> Fitted:
+                  eps: float, alpha_grid: int = 6, alpha_sweeps: int = 1) -> Fitted:
     """The fragment basis of :func:`~shaperep.fitting.fragments.fragment_basis` for the
     mesh's coordinates at k, as a basis orthonormal in the inner product of the request's
     measure (:data:`FRAGMENT_SCORES`): the Voronoi areas for the area measures (so the metric
@@ -115,7 +115,9 @@ def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
     values; residual: theirs as LBO eigenpairs, large — the fragments are not eigenfunctions
     of one operator); a prefix k' < k is its k' smoothest functions. n_params = 2P − 1 (α per
     part and the k split). P is capped so that every part has ≥ 50 vertices and ≥ 8 functions
-    on average.
+    on average. ``alpha_grid`` α_p values per part (equispaced in [0, 1]; 6 is
+    :data:`~shaperep.fitting.fragments.ALPHA_GRID`) and ``alpha_sweeps`` joint α sweeps bound
+    the per-part α search's local solves.
     """
     mesh, k = context.mesh, context.k
     n = len(mesh.vertices)
@@ -138,6 +140,8 @@ def fit_fragments(context: FitContext, parts: int, width: float, partition: str,
 
     fb = fragment_basis(mesh, k, parts, x=np.asarray(mesh.vertices), width=width,
                         partition_method=partition, eps=eps, solve=solve_part,
+                        grid=tuple(round(float(a), 12) for a in np.linspace(0, 1, alpha_grid)),
+                        alpha_sweeps=alpha_sweeps,
                         inner=np.ones(n) if euclidean else None)
     if fb.k < k:
         raise ShapeRepError(f"the fragment basis has only {fb.k} independent functions for "

@@ -10,6 +10,7 @@ Units: curvatures of a mesh in length unit L are in L⁻¹ (principal) or L⁻²
 from __future__ import annotations
 
 import warnings
+import weakref
 
 from shaperep import lazy
 from shaperep.errors import MethodError
@@ -46,13 +47,28 @@ def angle_defect_gaussian(mesh: Mesh) -> np.ndarray:
     return defect / voronoi_areas(mesh)
 
 
+#: principal_curvatures per mesh (by identity; freed with the mesh) and radius: an α search
+#: builds a curvature metric 7–30 times on one mesh, and the quadric fit is α-independent
+_PRINCIPAL: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def principal_curvatures(mesh: Mesh, radius: int = DEFAULT_RADIUS):
     """Per-vertex principal curvatures by quadric fitting (``igl.principal_curvature``).
 
     Returns (d1 (n, 3), d2 (n, 3), k1 (n,), k2 (n,)): directions and signed curvatures with
-    k1 ≥ k2 (libigl's order: d1 is the maximal direction). ``radius`` is the fitting ring size
-    in units of the average edge length.
+    k1 ≥ k2 (libigl's order: d1 is the maximal direction), read-only arrays computed once per
+    (mesh, radius). ``radius`` is the fitting ring size in units of the average edge length.
     """
+    cached = _PRINCIPAL.setdefault(mesh, {})
+    if radius not in cached:
+        arrays = _principal_curvatures(mesh, radius)
+        for a in arrays:
+            a.flags.writeable = False
+        cached[radius] = arrays
+    return cached[radius]
+
+
+def _principal_curvatures(mesh: Mesh, radius: int):
     try:
         d1, d2, k1, k2, _ = igl.principal_curvature(mesh.vertices, mesh.faces, radius)
     except Exception as exc:

@@ -79,7 +79,7 @@ def _cell(value: Any) -> str:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return ""
     if isinstance(value, float | np.floating):
-        return "%.10g" % value
+        return f"{value:.10g}"
     return str(value)
 
 
