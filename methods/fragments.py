@@ -16,6 +16,7 @@ vertices, k, α and error share.
 """
 
 from shaperep import EPS, Method, Parameter, defaults
+from shaperep.plugin import MAX_VERTICES, decline_above
 from shaperep.fitting.fit_scores import FRAGMENT_SCORES
 
 PARTS = Parameter("parts", 12, "number of parts P (at most n/50 and k/8)", low=1, high=64)
@@ -48,7 +49,8 @@ METHOD = Method(
     operator=None,
     fit=fit,
     fits=FRAGMENT_SCORES,
-    parameters=(PARTS, WIDTH, PARTITION, EPS, ALPHA_GRID, ALPHA_SWEEPS),
+    parameters=(PARTS, WIDTH, PARTITION, EPS, ALPHA_GRID, ALPHA_SWEEPS, MAX_VERTICES),
+    skip=decline_above,
     label="fragments",
     colour="purple",
     conventions={"principled": defaults(projection="area-optimal"),

@@ -11,6 +11,7 @@ the truncation eigenvalue. m parameters, tuned like ``tuned-conformal``
 from shaperep import Method, Parameter, defaults, equals, intrinsic, lazy
 from shaperep.fitting.fit_scores import TUNED_SCORES
 from shaperep.geometry.operators import cotan_stiffness, mass_matrix
+from shaperep.plugin import MAX_VERTICES, decline_above
 
 np = lazy.module("numpy")  # imported when an operator runs, not when methods are listed
 
@@ -23,7 +24,7 @@ MAX_SOLVES = Parameter("max_solves", 6,
                        low=1, high=100)
 
 
-def operator(mesh, m, gamma_max, max_solves):
+def operator(mesh, m, gamma_max, max_solves, max_vertices):
     """Before fitting (v = 0): the regular LBO."""
     return cotan_stiffness(mesh), mass_matrix(mesh, "voronoi")
 
@@ -45,7 +46,8 @@ METHOD = Method(
     operator=operator,
     fit=fit,
     fits=tuple(TUNED_SCORES),
-    parameters=(M, GAMMA_MAX, MAX_SOLVES),
+    parameters=(M, GAMMA_MAX, MAX_SOLVES, MAX_VERTICES),
+    skip=decline_above,
     label="Hamiltonian (tuned)",
     colour="darkorange",
     conventions={"principled": defaults(projection="area-optimal")},

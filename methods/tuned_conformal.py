@@ -13,6 +13,7 @@ from shaperep import ALPHA, EPS, Method, Parameter, defaults, equals, intrinsic,
 from shaperep.fitting.fit_scores import TUNED_SCORES
 from shaperep.geometry.curvature import gaussian_curvature, regularised_abs
 from shaperep.geometry.operators import conformal_mass, cotan_stiffness
+from shaperep.plugin import MAX_VERTICES, decline_above
 
 np = lazy.module("numpy")  # imported when an operator runs, not when methods are listed
 
@@ -26,7 +27,7 @@ MAX_SOLVES = Parameter("max_solves", 6,
                        low=1, high=100)
 
 
-def operator(mesh, alpha, eps, m, beta_max, start, max_solves):
+def operator(mesh, alpha, eps, m, beta_max, start, max_solves, max_vertices):
     """Before fitting (β = 0): the interpolated metric at α."""
     weight = regularised_abs(gaussian_curvature(mesh), eps)
     return cotan_stiffness(mesh), conformal_mass(mesh, vertex_weights=weight**alpha)
@@ -50,7 +51,8 @@ METHOD = Method(
     operator=operator,
     fit=fit,
     fits=tuple(TUNED_SCORES),
-    parameters=(ALPHA, EPS, M, BETA_MAX, START, MAX_SOLVES),
+    parameters=(ALPHA, EPS, M, BETA_MAX, START, MAX_SOLVES, MAX_VERTICES),
+    skip=decline_above,
     label="tuned conformal",
     colour="darkgreen",
     conventions={"principled": defaults(projection="area-optimal")},

@@ -354,3 +354,15 @@ class Method:
 ALPHA = Parameter("alpha", 0.5, "interpolation exponent: 0 is the regular metric", 0.0, 1.0)
 EPS = Parameter("eps", 1e-2, "curvature regularisation, as a fraction of the median", 0.0, 10.0)
 RADIUS = Parameter("radius", 3, "quadric-fit ring radius (in mean edge lengths)", 1, 10)
+MAX_VERTICES = Parameter("max_vertices", 0, "decline meshes with more vertices (0: none), a "
+                         "benchmark's cost bound on an expensive fit", 0, 100_000_000)
+
+
+def decline_above(mesh: Any, max_vertices: int = 0, **_params: Any) -> str | None:
+    """A ``skip`` hook for a method with :data:`MAX_VERTICES`: the reason to decline a mesh of
+    more than ``max_vertices`` vertices (0: never)."""
+    n = int(mesh.n_vertices)
+    if max_vertices and n > max_vertices:
+        return (f"{n} vertices > max_vertices = {max_vertices} (the configured cost bound of "
+                "this fit)")
+    return None

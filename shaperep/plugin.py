@@ -31,12 +31,14 @@ from shaperep.method import (
     PROPERTY_KINDS,
     RADIUS,
     Defaults,
+    MAX_VERTICES,
     FitContext,
     Fitted,
     Method,
     Parameter,
     Property,
     affine_invariant,
+    decline_above,
     defaults,
     equals,
     intrinsic,
@@ -49,9 +51,10 @@ if TYPE_CHECKING:
 
     from shaperep.geometry.mesh import Mesh
 
-__all__ = ["ALPHA", "EPS", "PROPERTY_KINDS", "RADIUS", "Defaults", "FitContext", "Fitted",
-           "Method", "MethodError", "Parameter", "Property", "affine_invariant",
-           "anisotropic_operator", "conformal_mass", "cotan_stiffness", "defaults", "equals",
+__all__ = ["ALPHA", "EPS", "MAX_VERTICES", "PROPERTY_KINDS", "RADIUS", "Defaults",
+           "FitContext", "Fitted", "Method", "MethodError", "Parameter", "Property",
+           "affine_invariant", "anisotropic_operator", "conformal_mass", "cotan_stiffness",
+           "decline_above", "defaults", "equals",
            "face_shape_operators", "gaussian_curvature", "graph_laplacian", "intrinsic",
            "mass_matrix", "principal_curvatures", "regularised_abs", "scale_invariant",
            "voronoi_areas"]

@@ -236,7 +236,7 @@ def test_bench_job_turns_errors_and_declines_into_rows(tmp_path, monkeypatch):
         def __getattr__(self, name):
             return getattr(real, name)
 
-        def skip(self, mesh):
+        def skip_reason(self, mesh, **params):
             return f"{mesh.n_vertices} vertices is too few" if mesh.n_vertices < 200 else None
 
     monkeypatch.setattr("shaperep.harness.benchmark.job.registry.get", lambda name: Declining())
@@ -246,6 +246,24 @@ def test_bench_job_turns_errors_and_declines_into_rows(tmp_path, monkeypatch):
     assert frame[["status", "reason"]].values.tolist() == [["skipped",
                                                             "162 vertices is too few"]]
     assert pd.read_csv(tmp_path / "s.csv")["status"].tolist() == ["skipped"]
+
+
+def test_a_fitted_method_declines_a_mesh_above_its_max_vertices(tmp_path, sphere3):
+    """config/benchmark.yaml bounds the fits' cost with max_vertices: a larger mesh is one
+    skipped row with the reason, before any fit; 0 (the default) declines nothing."""
+    from shaperep import registry
+
+    request = RunRequest.create("procedural:bumpy-sphere:3", "hamiltonian", 60,
+                                params={"max_vertices": 600}, k_fraction=0.08, k_min=10,
+                                label="hamiltonian", mesh_label="s3").to_dict()
+    frame = bench_job(request, [0.08], 10, [], [], tmp_path / "h.csv", tmp_path / "h.npz")
+    assert frame[["status", "reason"]].values.tolist() == [
+        ["skipped", "642 vertices > max_vertices = 600 (the configured cost bound of this fit)"]]
+    for name in ("fragments", "tuned-conformal", "hamiltonian"):
+        method = registry.get(name)
+        assert method.skip_reason(sphere3) is None  # the default, 0: every mesh
+        assert method.skip_reason(sphere3, max_vertices=642) is None  # n ≤ max_vertices
+        assert "642 vertices" in method.skip_reason(sphere3, max_vertices=641)
 
 
 # --------------------------------------------------------------------------- workflow
