@@ -8,7 +8,7 @@
 # Sized for the cost goal (≤ 30 min cold on 2 cores; docs/benchmark.md, "Cost of the whole
 # benchmark", measured per job): k capped at 100 (the issue's example cap is 500), the α search
 # with 3 anchors and 1 refining solve (the default is 5 and 3), the fitted methods' settings
-# below (cheaper fits, declined above 30 000 vertices).
+# below (cheaper fits, declined above 20 000 vertices).
 conventions: principled   # the α search and fits minimise ∫|S−Ŝ|² da (metric projection)
 solver: null
 measures: [area, frobenius]
@@ -26,12 +26,12 @@ methods:
   # (parts 12, m 20, 6 solves) to keep 35 meshes within the cost goal: fragments' per-part α on
   # a 3-point grid without the joint sweep; tuned-conformal from the given α = 0.4 (the paper
   # config starts from the interpolated α*, a whole α search), α tuned with β; and the three
-  # decline the 6 meshes above 30 000 vertices (skipped rows with the reason)
+  # decline the 11 meshes above 20 000 vertices (skipped rows with the reason)
   fragments: {params: {parts: 8, width: 0.4, alpha_grid: 3, alpha_sweeps: 0,
-                       max_vertices: 30000}}
+                       max_vertices: 20000}}
   tuned-conformal: {alpha: 0.4, params: {start: given, m: 10, max_solves: 2,
-                                         max_vertices: 30000}}
-  hamiltonian: {params: {m: 6, max_solves: 2, max_vertices: 30000}}
+                                         max_vertices: 20000}}
+  hamiltonian: {params: {m: 6, max_solves: 2, max_vertices: 20000}}
   ofp: {}
   # shared weights trained on a seeded half of this collection (docs/benchmark_methods.md):
   # its scores on the training meshes are in-sample; the held-out table is the fair one
