@@ -16,8 +16,8 @@ vertices, k, α and error share.
 """
 
 from shaperep import EPS, Method, Parameter, defaults
-from shaperep.plugin import MAX_VERTICES, decline_above
 from shaperep.fitting.fit_scores import FRAGMENT_SCORES
+from shaperep.plugin import MAX_VERTICES, decline_above
 
 PARTS = Parameter("parts", 12, "number of parts P (at most n/50 and k/8)", low=1, high=64)
 WIDTH = Parameter("width", 0.4, "blend half-width, fraction of √(area / P)",

@@ -28,10 +28,10 @@ from shaperep.errors import MethodError
 from shaperep.method import (
     ALPHA,
     EPS,
+    MAX_VERTICES,
     PROPERTY_KINDS,
     RADIUS,
     Defaults,
-    MAX_VERTICES,
     FitContext,
     Fitted,
     Method,

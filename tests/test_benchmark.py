@@ -259,8 +259,10 @@ def test_a_fitted_method_declines_a_mesh_above_its_max_vertices(tmp_path, sphere
     frame = bench_job(request, [0.08], 10, [], [], tmp_path / "h.csv", tmp_path / "h.npz")
     assert frame[["status", "reason"]].values.tolist() == [
         ["skipped", "642 vertices > max_vertices = 600 (the configured cost bound of this fit)"]]
-    for name in ("fragments", "tuned-conformal", "hamiltonian"):
-        method = registry.get(name)
+    limited = [m for m in registry.registry().values()
+               if "max_vertices" in {p.name for p in m.parameters}]
+    assert len(limited) == 3 and all(m.fitted for m in limited)  # the three expensive fits
+    for method in limited:
         assert method.skip_reason(sphere3) is None  # the default, 0: every mesh
         assert method.skip_reason(sphere3, max_vertices=642) is None  # n ≤ max_vertices
         assert "642 vertices" in method.skip_reason(sphere3, max_vertices=641)
