@@ -28,6 +28,7 @@ from shaperep.errors import MethodError
 from shaperep.method import (
     ALPHA,
     EPS,
+    MAX_VERTICES,
     PROPERTY_KINDS,
     RADIUS,
     Defaults,
@@ -37,6 +38,7 @@ from shaperep.method import (
     Parameter,
     Property,
     affine_invariant,
+    decline_above,
     defaults,
     equals,
     intrinsic,
@@ -49,9 +51,10 @@ if TYPE_CHECKING:
 
     from shaperep.geometry.mesh import Mesh
 
-__all__ = ["ALPHA", "EPS", "PROPERTY_KINDS", "RADIUS", "Defaults", "FitContext", "Fitted",
-           "Method", "MethodError", "Parameter", "Property", "affine_invariant",
-           "anisotropic_operator", "conformal_mass", "cotan_stiffness", "defaults", "equals",
+__all__ = ["ALPHA", "EPS", "MAX_VERTICES", "PROPERTY_KINDS", "RADIUS", "Defaults",
+           "FitContext", "Fitted", "Method", "MethodError", "Parameter", "Property",
+           "affine_invariant", "anisotropic_operator", "conformal_mass", "cotan_stiffness",
+           "decline_above", "defaults", "equals",
            "face_shape_operators", "gaussian_curvature", "graph_laplacian", "intrinsic",
            "mass_matrix", "principal_curvatures", "regularised_abs", "scale_invariant",
            "voronoi_areas"]
