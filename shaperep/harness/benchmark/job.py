@@ -18,8 +18,6 @@ and the smaller levels are prefixes of that basis (as ``mse_vs_k`` is for the pa
 
 from __future__ import annotations
 
-import csv
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -33,7 +31,7 @@ from shaperep.harness.joblog import log
 from shaperep.harness.request import RunRequest
 from shaperep.harness.rows import SCORE_COLUMNS
 from shaperep.harness.run import execute, prepare
-from shaperep.io import atomic_path
+from shaperep.io import atomic_path, write_rows
 from shaperep.spectral.projection import Projector
 
 if TYPE_CHECKING:
@@ -71,25 +69,6 @@ def _empty_row(r: RunRequest, status: str, reason: str, n_vertices: int | None) 
                 "n_params": 0, "conventions": r.labels.conventions, "status": status,
                 "reason": " ".join(reason.split())})
     return row
-
-
-def _cell(value: Any) -> str:
-    """A CSV cell as :func:`shaperep.io.write_csv` writes it: ``%.10g`` floats, empty for
-    None and NaN."""
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return ""
-    if isinstance(value, float | np.floating):
-        return f"{value:.10g}"
-    return str(value)
-
-
-def write_rows(rows: Sequence[Mapping[str, Any]], out: str | Path) -> None:
-    """The job's rows as CSV (columns :data:`BENCH_COLUMNS`), atomically, without pandas (a
-    benchmark job would otherwise import it, ≈ 0.3 s of CPU, for one small table)."""
-    with atomic_path(out) as tmp, open(tmp, "w", newline="") as fh:
-        writer = csv.writer(fh, lineterminator="\n")
-        writer.writerow(BENCH_COLUMNS)
-        writer.writerows([_cell(row.get(c)) for c in BENCH_COLUMNS] for row in rows)
 
 
 def bench_job(request: Mapping[str, Any], fractions: Sequence[float], k_min: int,
@@ -153,7 +132,7 @@ def run_bench_job(request: Mapping[str, Any], fractions: Sequence[float], k_min:
         reason = " ".join(str(exc).split())
         rows = [_empty_row(r, "failed", reason, n_vertices)]
         log.warning("%s %s: failed: %s", mesh_label, label, reason)
-    write_rows(rows, out)
+    write_rows(rows, BENCH_COLUMNS, out)  # no pandas: ≈ 0.3–0.5 s of a job's start-up
     with atomic_path(errors_out) as tmp, open(tmp, "wb") as fh:
         np.savez_compressed(fh, **errors)
     return rows
