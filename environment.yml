@@ -23,4 +23,4 @@ dependencies:
   - snakemake-executor-plugin-slurm>=1.0
   - pip
   - pip:
-      - DracoPy>=2.2   # optional (pyproject's codec extra): Draco on the rate–distortion figure
+      - DracoPy>=2.2   # Draco on the rate–distortion figure (a PyPI wheel; not on conda-forge)

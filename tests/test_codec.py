@@ -1,5 +1,5 @@
 """Draco on the rate–distortion axis (shaperep.spectral.codec, the codec view): skipped
-cleanly without the optional DracoPy package (``pip install -e '.[codec]'``)."""
+cleanly without DracoPy (a dependency since 17 Dec; an environment without it still runs)."""
 
 from __future__ import annotations
 

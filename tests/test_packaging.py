@@ -21,11 +21,14 @@ CONDA_NAMES = {"qdldl": "qdldl-python"}
 
 
 def test_environment_matches_pyproject():
-    """Every runtime dependency is in environment.yml, under its conda-forge name."""
+    """Every runtime dependency is in environment.yml: under its conda-forge name, or in the
+    environment's pip section (a wheel conda-forge does not have: DracoPy)."""
     pip_names = {CONDA_NAMES.get(_name(r), _name(r)) for r in PROJECT["dependencies"]}
     env = yaml.safe_load((REPO / "environment.yml").read_text())
     conda = {_name(d) for d in env["dependencies"] if isinstance(d, str)} - {"python", "pip"}
-    assert pip_names == conda
+    from_pip = {_name(d) for entry in env["dependencies"] if isinstance(entry, dict)
+                for d in entry.get("pip", [])}
+    assert pip_names == conda | from_pip and not conda & from_pip
 
 
 def test_test_tools_are_an_extra_not_runtime_dependencies():

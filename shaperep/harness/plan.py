@@ -264,8 +264,8 @@ class WorkflowPlan:
                 for m in self.meshes}
 
     def codec_files(self) -> list[str]:
-        """Draco's rate–distortion rows per mesh, when configured and DracoPy is installed
-        (the optional codec extra); without it the figure has the spectral codes only."""
+        """Draco's rate–distortion rows per mesh, when configured and DracoPy is importable (a
+        dependency; an environment without it gets the spectral codes only)."""
         from shaperep.spectral.codec import available
 
         if not self.rate_distortion.get("draco_bits") or not available():

@@ -1,5 +1,5 @@
 """A real mesh codec on the rate–distortion axis: Google's Draco (through the optional
-``DracoPy`` package, ``pip install -e '.[codec]'``), beside the spectral codes of
+``DracoPy`` package, a dependency), beside the spectral codes of
 :mod:`shaperep.spectral.compression`.
 
 Draco quantises each coordinate to ``bits`` bits on the mesh's bounding cube, predicts the
@@ -34,7 +34,8 @@ COMPRESSION_LEVEL = 7
 
 
 def available() -> bool:
-    """Whether the optional ``DracoPy`` package is installed."""
+    """Whether ``DracoPy`` is importable (a dependency; an environment built without it still
+    runs, without Draco's rows)."""
     try:
         import DracoPy  # noqa: F401
     except ImportError:
