@@ -24,3 +24,5 @@ dependencies:
   - pip
   - pip:
       - DracoPy>=2.2   # Draco on the rate–distortion figure (a PyPI wheel; not on conda-forge)
+      # PARDISO for the eigen engine above 20 000 unknowns, where MKL has wheels
+      - "mkl>=2023; sys_platform == 'linux' and platform_machine == 'x86_64'"

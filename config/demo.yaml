@@ -28,7 +28,7 @@ methods:
   robust-lbo: {}        # Sharp & Crane 2020, through robust-laplacian
   lbo-full-mass: {}     # the consistent P1 mass
   # beyond the paper (docs/beyond.md), small and fast here: fitted to each shape at k
-  fragments: {params: {parts: 4}}
+  fragments: {params: {parts: 4, alpha_grid: 3, alpha_sweeps: 0}}   # the benchmark's cheaper α_p search
   tuned-conformal: {params: {m: 5, max_solves: 3}}
   hamiltonian: {params: {m: 6, max_solves: 3}}
 alpha_search: {xtol: 0.05}
