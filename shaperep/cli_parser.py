@@ -19,7 +19,6 @@ DESCRIPTION = ("Spectral shape representation: project a mesh's coordinates onto
                "2012, and beyond). `shaperep COMMAND --help` describes each command.")
 
 
-
 class _Choices(Sequence):
     """An option's choices, the names in ``module.attribute``, imported on first use."""
 

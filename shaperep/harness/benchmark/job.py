@@ -56,12 +56,6 @@ def k_levels(n: int, fractions: Sequence[float], k_min: int, k_max: int) -> list
     return [int(min(max(round(f * n), int(k_min)), top)) for f in fractions]
 
 
-def _decline(method: Any, mesh: Any, params: Mapping[str, Any]) -> str | None:
-    """The method's reason to decline the mesh at its parameters (``Method.skip``), or
-    None."""
-    return method.skip_reason(mesh, **params)
-
-
 def _empty_row(r: RunRequest, status: str, reason: str, n_vertices: int | None) -> dict:
     row: dict[str, Any] = {c: None for c in BENCH_COLUMNS}
     row.update({"mesh": r.labels.mesh, "method": r.labels.method, "n_vertices": n_vertices,
@@ -103,7 +97,7 @@ def run_bench_job(request: Mapping[str, Any], fractions: Sequence[float], k_min:
         mesh = prepare(r.mesh)
         n_vertices = mesh.n_vertices
         ks = k_levels(mesh.n_vertices, fractions, k_min, ev.k)
-        reason = _decline(registry.get(r.method.name), mesh, r.method.params)
+        reason = registry.get(r.method.name).skip_reason(mesh, **r.method.params)
         if reason:
             rows = [_empty_row(r, "skipped", reason, n_vertices)]
             errors = {"status": "skipped"}
