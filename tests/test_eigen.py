@@ -190,6 +190,28 @@ def test_engine_basis_is_checked_band_by_band(problem):
     assert true <= basis.info["certificate"]["orthonormality"] <= checks.ORTHONORMALITY_TOL
 
 
+@pytest.mark.parametrize("threads", [2, 3])
+def test_checks_in_threads_give_the_serial_values_bit_for_bit(problem, baseline, threads):
+    """The checks' column chunks and band windows computed in threads: the residuals, ρ, the
+    orthonormality bound and the signed basis are the serial ones exactly (fixed chunks,
+    results assembled in order), so a job's numbers do not depend on its thread budget."""
+    stiffness, mass = problem
+    lam, phi = baseline.eigenvalues, baseline.eigenvectors
+    serial = checks._residuals(stiffness, mass, lam, phi, threads=1)
+    threaded = checks._residuals(stiffness, mass, lam, phi, threads=threads)
+    assert len(lam) > 2 * checks.CHUNK  # several chunks per thread
+    np.testing.assert_array_equal(threaded[0], serial[0])
+    np.testing.assert_array_equal(threaded[1], serial[1])
+    blocks = (20, 20, 20, 20)
+    assert (checks.banded_orthonormality(mass, lam, phi, blocks, serial[1], threads=threads)
+            == checks.banded_orthonormality(mass, lam, phi, blocks, serial[1]))
+    one = checks.finalise(stiffness, mass, lam, phi.copy(), "ldlt", 0.0, blocks)
+    many = checks.finalise(stiffness, mass, lam, phi.copy(), "ldlt", 0.0, blocks,
+                           threads=threads)
+    assert many.residual == one.residual and many.info == one.info
+    np.testing.assert_array_equal(many.eigenvectors, one.eigenvectors)
+
+
 @pytest.mark.parametrize("n", [1, 2, 3, 40, 257])
 def test_dense_inertia_counts_the_negative_eigenvalues_with_2x2_pivots(n):
     """The dense certificate's count (LAPACK dsytrf's D, 1×1 and 2×2 blocks) equals the

@@ -5,6 +5,10 @@ solvers, the fitted bases' Ritz pairs use :func:`relative_residuals`)."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any
+
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
@@ -20,6 +24,18 @@ RESIDUAL_TOL = 1e-6
 #: |ΦᵀMΦ − I| above this is re-orthonormalised (Cholesky of the Gram matrix); the check is
 #: :data:`ORTHONORMALITY_TOL`
 REORTHONORMALISE = 1e-10
+#: columns per residual chunk: fixed, so the values do not depend on the number of threads
+CHUNK = 32
+
+
+def _map(fn: Callable[[Any], Any], items: Sequence, threads: int) -> list:
+    """``[fn(x) for x in items]``, in ``threads`` threads when threads > 1. The work here is
+    sparse products, BLAS and numpy reductions over column blocks, which release the GIL, so
+    the threads run in parallel (each on one BLAS thread: the caller's limit)."""
+    if threads <= 1 or len(items) <= 1:
+        return [fn(x) for x in items]
+    with ThreadPoolExecutor(min(threads, len(items))) as pool:
+        return list(pool.map(fn, items))
 
 
 def times_mass(mass, x: np.ndarray) -> np.ndarray:
@@ -30,39 +46,41 @@ def times_mass(mass, x: np.ndarray) -> np.ndarray:
     return diag[:, None] * x if diag is not None else mass @ x
 
 
-def relative_residuals(stiffness, mass, eigenvalues, eigenvectors) -> np.ndarray:
+def relative_residuals(stiffness, mass, eigenvalues, eigenvectors,
+                       threads: int = 1) -> np.ndarray:
     """Per-pair relative residual ‖Sφ − λMφ‖ / ‖Sφ‖, shape (k,).
 
     For (near-)null pairs, where ‖Sφ‖ itself is round-off, the ratio is meaningless; there the
     value reported is ‖Sφ − λMφ‖ / (‖S‖₁ ‖φ‖), the normwise backward error. "Near-null" is
     relative to the spectrum's scale (mean diag S / diag M, of the order of the largest
     eigenvalues), not to the pairs returned: with k = 1 the only pair is the null one.
+    ``threads``: column chunks computed in that many threads (the values do not depend on it).
     """
-    return _residuals(stiffness, mass, eigenvalues, eigenvectors)[0]
+    return _residuals(stiffness, mass, eigenvalues, eigenvectors, threads)[0]
 
 
 def _residuals(stiffness, mass, eigenvalues, eigenvectors,
-               chunk: int = 64) -> tuple[np.ndarray, np.ndarray | None]:
+               threads: int = 1) -> tuple[np.ndarray, np.ndarray | None]:
     """(relative residuals (k,), ρ = ‖M^{-½}(Sφ − λMφ)‖ (k,) or None for a non-diagonal M),
-    in chunks of columns (no n × k temporary)."""
+    in chunks of :data:`CHUNK` columns (no n × k temporary), in ``threads`` threads."""
     k = eigenvectors.shape[1]
     diag = diagonal_of(mass)
     inv_diag = 1.0 / diag if diag is not None else None
-    r_sq, s_sq, rho_sq = (np.empty(k) for _ in range(3))
-    for start in range(0, k, chunk):
-        cols = slice(start, min(start + chunk, k))
+
+    def chunk(cols: slice) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         phi = eigenvectors[:, cols]
         s_phi = stiffness @ phi
-        s_sq[cols] = np.einsum("ij,ij->j", s_phi, s_phi)
+        s_sq = np.einsum("ij,ij->j", s_phi, s_phi)
         r = times_mass(mass, phi)  # r = Sφ − λMφ, then r² in place: one chunk temporary
         r *= -eigenvalues[cols]
         r += s_phi
         np.square(r, out=r)
-        r_sq[cols] = r.sum(axis=0)
-        if inv_diag is not None:
-            rho_sq[cols] = inv_diag @ r
-    r_norm, s_norm = np.sqrt(r_sq), np.sqrt(s_sq)
-    rho = np.sqrt(rho_sq) if inv_diag is not None else None
+        return r.sum(axis=0), s_sq, (inv_diag @ r if inv_diag is not None else None)
+
+    parts = _map(chunk, [slice(a, min(a + CHUNK, k)) for a in range(0, k, CHUNK)], threads)
+    r_norm = np.sqrt(np.concatenate([p[0] for p in parts]))
+    s_norm = np.sqrt(np.concatenate([p[1] for p in parts]))
+    rho = np.sqrt(np.concatenate([p[2] for p in parts])) if inv_diag is not None else None
     phi_norm = np.ones(k)  # ‖φ‖ enters only the null pairs' backward error
     null = null_pairs(stiffness, mass, eigenvalues)
     if null.any():
@@ -73,7 +91,7 @@ def _residuals(stiffness, mass, eigenvalues, eigenvectors,
 
 
 def banded_orthonormality(mass, eigenvalues, phi, blocks: tuple[int, ...],
-                          rho: np.ndarray) -> float | None:
+                          rho: np.ndarray, threads: int = 1) -> float | None:
     """An upper bound on max |ΦᵀMΦ − I| without the full Gram matrix, for pairs that come in
     bands of consecutive eigenvalues (``blocks``: band sizes, ascending λ) and a diagonal M.
 
@@ -84,7 +102,8 @@ def banded_orthonormality(mass, eigenvalues, phi, blocks: tuple[int, ...],
         (λ_j − λ_i) φ_iᵀ M φ_j = φ_jᵀ r_i − φ_iᵀ r_j,
         so |φ_iᵀ M φ_j| ≤ (ρ_i ‖φ_j‖_M + ρ_j ‖φ_i‖_M) / |λ_j − λ_i|,  ρ = ‖M^{-½} r‖,
 
-    which is tiny between bands one band apart. Returns None when it cannot vouch for
+    which is tiny between bands one band apart. The windows are computed in ``threads``
+    threads. Returns None when it cannot vouch for
     :data:`ORTHONORMALITY_TOL` without re-orthonormalising (a computed block above
     :data:`REORTHONORMALISE`, or the bound above the tolerance): the caller then forms the
     whole Gram matrix.
@@ -93,12 +112,16 @@ def banded_orthonormality(mass, eigenvalues, phi, blocks: tuple[int, ...],
     if bounds[-1] != len(eigenvalues) or len(blocks) < 3:
         return None
     sq = np.sqrt(diagonal_of(mass))
-    explicit, m_norm = 0.0, np.empty(len(eigenvalues))
-    for a in range(len(blocks) - 1):
-        cols = slice(bounds[a], bounds[a + 2])
+
+    def window(cols: slice) -> tuple[float, np.ndarray]:
         gram = _scaled_gram(sq, phi[:, cols])
-        explicit = max(explicit, float(np.abs(gram - np.eye(len(gram))).max()))
-        m_norm[cols] = np.sqrt(np.abs(np.diag(gram)))
+        return float(np.abs(gram - np.eye(len(gram))).max()), np.sqrt(np.abs(np.diag(gram)))
+
+    windows = [slice(bounds[a], bounds[a + 2]) for a in range(len(blocks) - 1)]
+    explicit, m_norm = 0.0, np.empty(len(eigenvalues))
+    for cols, (deviation, norms) in zip(windows, _map(window, windows, threads), strict=True):
+        explicit = max(explicit, deviation)
+        m_norm[cols] = norms  # (in window order: a band's later window wins, as in serial)
     if explicit > REORTHONORMALISE:
         return None
     far = 0.0
@@ -134,18 +157,22 @@ def mass_gram(mass, phi: np.ndarray) -> np.ndarray:
 def _scaled_gram(sqrt_mass: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """(D^½Φ)ᵀ(D^½Φ) (k, k) for ``sqrt_mass`` = √diag(M) (n,): SYRK, half the flops of the
     GEMM and symmetric by construction."""
-    # (D^½Φ)ᵀ is Fortran-ordered: SYRK reads it without the copy trans=1 would make
-    upper = scipy.linalg.blas.dsyrk(1.0, (sqrt_mass[:, None] * phi).T, trans=0, lower=0)
-    return np.triu(upper) + np.triu(upper, 1).T
+    scaled = sqrt_mass[:, None] * phi
+    # NumPy's matmul sees one operand the transpose of the other and calls SYRK (mirroring
+    # the triangle), and unlike SciPy's f2py BLAS wrappers it releases the GIL: the windows of
+    # banded_orthonormality run in parallel threads
+    return scaled.T @ scaled
 
 
 def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
              seconds: float, blocks: tuple[int, ...] | None = None,
-             overwrite: bool = False) -> Eigenbasis:
+             overwrite: bool = False, threads: int = 1) -> Eigenbasis:
     """Sort, M-orthonormalise if needed, fix signs, check and wrap raw eigenpairs.
 
     ``overwrite``: the caller hands over ``eigenvectors`` (a solver's own array), so the sign
-    rule flips its columns in place instead of in an n × k copy.
+    rule flips its columns in place instead of in an n × k copy. ``threads``: the residuals'
+    chunks and the orthonormality's windows run in that many threads (the results do not
+    depend on it).
 
     ``info["orthonormality"]`` is max |ΦᵀMΦ − I| — measured on the whole Gram matrix, or, for
     pairs computed in bands (``blocks``, the ldlt engine's), an upper bound from the bands'
@@ -159,10 +186,10 @@ def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
     sorted_already = not np.any(order != np.arange(len(order)))
     if not sorted_already:  # (a copy of n × k only when needed)
         phi = phi[:, order]
-    relative, rho = _residuals(stiffness, mass, lam, phi)
+    relative, rho = _residuals(stiffness, mass, lam, phi, threads)
     deviation = None
     if blocks is not None and sorted_already and rho is not None:
-        deviation = banded_orthonormality(mass, lam, phi, blocks, rho)
+        deviation = banded_orthonormality(mass, lam, phi, blocks, rho, threads)
     checked_by = "bands" if deviation is not None else "gram"
     if deviation is None:
         gram = mass_gram(mass, phi)
@@ -175,7 +202,7 @@ def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
                                      "product (solver failure)") from None
             phi = scipy.linalg.solve_triangular(chol, phi.T, lower=True, check_finite=False).T
             deviation = float(np.abs(mass_gram(mass, phi) - np.eye(len(lam))).max())
-            relative = relative_residuals(stiffness, mass, lam, phi)
+            relative = relative_residuals(stiffness, mass, lam, phi, threads)
     if deviation > ORTHONORMALITY_TOL:
         raise NumericalError(f"eigenvectors are not M-orthonormal (max |ΦᵀMΦ − I| = "
                              f"{deviation:.1e}); the mass matrix may be ill-conditioned")

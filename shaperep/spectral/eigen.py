@@ -196,11 +196,13 @@ def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None,
         start = time.perf_counter()
         raw = SOLVERS[name](scaled_s, scaled_m, k, threads, cache)
         seconds = time.perf_counter() - start
-    # the checks: ldlt's are band-sized products, on one BLAS thread (two OpenBLAS threads
-    # spin when the other core is busy: 10–40× slower measured under load)
-    with threadpool_limits(limits=1 if name in PROCESS_PARALLEL else threads):
+    # the checks: ldlt's are column blocks in `threads` Python threads, each on one BLAS
+    # thread (two OpenBLAS threads spin when the other core is busy: 10–40× slower measured
+    # under load); the other solvers' on their BLAS threads
+    parallel = name in PROCESS_PARALLEL
+    with threadpool_limits(limits=1 if parallel else threads):
         checked, certificate, repaired = _certified(scaled_s, scaled_m, raw, name, seconds,
-                                                    cache)
+                                                    cache, threads if parallel else 1)
     # (S/s) φ' = λ' (M/m) φ'  ⇔  S φ = λ M φ with λ = λ' s/m and φ = φ' / √m; both exact
     # (powers of four), and residuals and orthonormality are invariant under the map
     ratio = s_scale / m_scale
@@ -214,17 +216,18 @@ def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None,
 
 
 def _certified(stiffness, mass, raw: RawPairs, name: str, seconds: float,
-               cache: SolveCache) -> tuple[Eigenbasis, Certificate, int]:
-    """Check the raw pairs, certify them by inertia counts, and repair pairs the solver
-    dropped (up to :data:`MAX_REPAIRS` deflated rounds). Returns the basis, its certificate
-    and the number of pairs repaired."""
+               cache: SolveCache, threads: int) -> tuple[Eigenbasis, Certificate, int]:
+    """Check the raw pairs (in ``threads`` threads), certify them by inertia counts, and
+    repair pairs the solver dropped (up to :data:`MAX_REPAIRS` deflated rounds). Returns the
+    basis, its certificate and the number of pairs repaired."""
     k = len(raw.eigenvalues)
     lam, phi = raw.eigenvalues, raw.eigenvectors
     counter: InertiaCounter | None = None
     repaired = 0
     for attempt in range(MAX_REPAIRS + 1):
         checked = finalise(stiffness, mass, lam, phi, name, seconds,
-                           raw.blocks if attempt == 0 else None, overwrite=True)
+                           raw.blocks if attempt == 0 else None, overwrite=True,
+                           threads=threads)
         deviation = float(checked.info["orthonormality"])
         if raw.certificate is not None and attempt == 0:
             c = raw.certificate
