@@ -39,6 +39,12 @@ from shaperep.spectral.engine.reference import SEED
 
 RESIDUAL_GOAL = 1e-9  # a band whose pairs are worse than this is re-run with tol / 100
 MAX_DEFLATIONS = 8  # deflated rounds per band: ≥ the largest multiplicity of a symmetric mesh
+#: ARPACK's Lanczos basis size per band, ncv = NCV_FACTOR · nev + 1 (at least 20). Its own cost
+#: is the reorthogonalisation against ncv vectors (BLAS-2, memory-bound), while the number of
+#: solves hardly depends on ncv: measured quiet (17 Dec, 4 interleaved runs, docs/engine.md),
+#: 1.5 against the textbook 2 cut the centaur's k = 500 solve 9 % and the horse's 5 % with the
+#: same solves (1520 vs 1492); 1.25 needed 17 % more solves and was slower; 2.5 slower still
+NCV_FACTOR = 1.5
 
 
 class SlicingError(NumericalError):
@@ -134,7 +140,7 @@ class BandSolver:
         """nev eigenpairs nearest ``centre``, shift-invert on the current factorisation, with
         the M-orthonormal columns of ``locked`` (n, p) deflated (p = 0: plain shift-invert)."""
         n = self.pencil.n
-        ncv = min(n - 1, max(2 * nev + 1, 20))
+        ncv = min(n - 1, max(int(NCV_FACTOR * nev) + 1, 20))
         solve = self.factor.solve
 
         def timed(x: np.ndarray) -> np.ndarray:
