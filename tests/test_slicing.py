@@ -372,3 +372,26 @@ def test_horse(mirror):
     stiffness, mass = build("horse_ref")
     ref = baseline(stiffness, mass, 46)
     assert_agrees(eigsh_sliced(stiffness, mass, 40, workers=2), stiffness, mass, *ref)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_merge_rayleigh_ritz_fixes_non_orthogonal_neighbours(sphere3, threads):
+    """Three bands of exact pairs (dense LAPACK), the second band's first vector mixed with
+    1e-6 of the first band's last: the merge finds that neighbour product above ORTHO_FIX,
+    Rayleigh–Ritzes the two bands (one fix) and returns M-orthonormal pairs with the exact
+    eigenvalues — computing the neighbours' products in threads or not."""
+    stiffness, mass = sphere3
+    lam, phi = scipy.linalg.eigh(stiffness.toarray(), mass.toarray(), subset_by_index=[0, 29])
+    phi = phi.copy()
+    phi[:, 10] = (phi[:, 10] + 1e-6 * phi[:, 9]) / np.sqrt(1 + 1e-12)
+    sq = np.sqrt(mass.diagonal())
+    ctx = type("Ctx", (), {"sq": sq, "mass": mass, "stiffness": stiffness,
+                           "rows": type("Rows", (), {"array": np.ascontiguousarray(phi.T)})})
+    done = [{"lam": lam[a:a + 10].copy(), "vecs": None, "row0": a, "found": 10}
+            for a in (0, 10, 20)]
+    merged, rows, fixes, below = slicing._merge(ctx, done, 30, threads)
+    assert fixes == 1
+    gram = rows @ (mass @ rows.T)
+    assert np.abs(gram - np.eye(30)).max() <= 1e-12
+    np.testing.assert_allclose(merged, lam, rtol=1e-10, atol=1e-12 * lam.max())
+    np.testing.assert_array_equal(below, np.sort(merged))

@@ -5,10 +5,6 @@ solvers, the fitted bases' Ritz pairs use :func:`relative_residuals`)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
-from typing import Any
-
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
@@ -18,6 +14,7 @@ from shaperep.errors import NumericalError
 from shaperep.spectral.basis import Eigenbasis, diagonal_of
 from shaperep.spectral.engine.certificate import spectrum_scale
 from shaperep.spectral.engine.reference import largest_entry_signs
+from shaperep.spectral.threads import thread_map
 
 ORTHONORMALITY_TOL = 1e-8
 RESIDUAL_TOL = 1e-6
@@ -26,16 +23,6 @@ RESIDUAL_TOL = 1e-6
 REORTHONORMALISE = 1e-10
 #: columns per residual chunk: fixed, so the values do not depend on the number of threads
 CHUNK = 32
-
-
-def _map(fn: Callable[[Any], Any], items: Sequence, threads: int) -> list:
-    """``[fn(x) for x in items]``, in ``threads`` threads when threads > 1. The work here is
-    sparse products, BLAS and numpy reductions over column blocks, which release the GIL, so
-    the threads run in parallel (each on one BLAS thread: the caller's limit)."""
-    if threads <= 1 or len(items) <= 1:
-        return [fn(x) for x in items]
-    with ThreadPoolExecutor(min(threads, len(items))) as pool:
-        return list(pool.map(fn, items))
 
 
 def times_mass(mass, x: np.ndarray) -> np.ndarray:
@@ -77,7 +64,8 @@ def _residuals(stiffness, mass, eigenvalues, eigenvectors,
         np.square(r, out=r)
         return r.sum(axis=0), s_sq, (inv_diag @ r if inv_diag is not None else None)
 
-    parts = _map(chunk, [slice(a, min(a + CHUNK, k)) for a in range(0, k, CHUNK)], threads)
+    chunks = [slice(a, min(a + CHUNK, k)) for a in range(0, k, CHUNK)]
+    parts = thread_map(chunk, chunks, threads)
     r_norm = np.sqrt(np.concatenate([p[0] for p in parts]))
     s_norm = np.sqrt(np.concatenate([p[1] for p in parts]))
     rho = np.sqrt(np.concatenate([p[2] for p in parts])) if inv_diag is not None else None
@@ -119,7 +107,8 @@ def banded_orthonormality(mass, eigenvalues, phi, blocks: tuple[int, ...],
 
     windows = [slice(bounds[a], bounds[a + 2]) for a in range(len(blocks) - 1)]
     explicit, m_norm = 0.0, np.empty(len(eigenvalues))
-    for cols, (deviation, norms) in zip(windows, _map(window, windows, threads), strict=True):
+    blocks_of = thread_map(window, windows, threads)
+    for cols, (deviation, norms) in zip(windows, blocks_of, strict=True):
         explicit = max(explicit, deviation)
         m_norm[cols] = norms  # (in window order: a band's later window wins, as in serial)
     if explicit > REORTHONORMALISE:

@@ -51,6 +51,7 @@ from shaperep.spectral.engine.certificate import Certificate, certify, spectrum_
 from shaperep.spectral.engine.pardiso import load_pardiso
 from shaperep.spectral.engine.pool import Pool, SharedRows
 from shaperep.spectral.engine.reference import DENSE_LIMIT, largest_entry_signs
+from shaperep.spectral.threads import thread_map
 
 BAND = 30  # target eigenpairs per band
 QDLDL_LIMIT = 20_000  # qdldl below this many unknowns, PARDISO (if installed) above
@@ -225,7 +226,7 @@ def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
         intervals = _count_and_split(pool, bounds, counts, k, band)
         done = _run_bands(pool, ctx, intervals, counts, k, band)
     stats["worker_cpu_s"] = pool.cpu_seconds
-    lam, phi, fixes, below_top = _merge(ctx, done, k)
+    lam, phi, fixes, below_top = _merge(ctx, done, k, pool.workers)
     stats["reorthogonalised_pairs"] = fixes
     start = time.perf_counter()
     certificate = _certify(factor, lam, below_top, done, ctx, ordering.backend)
@@ -305,9 +306,10 @@ def _run_bands(pool: Pool, ctx: BandSolver, intervals: list[tuple[float, float]]
                        f"repairs, near λ = {failed[0][0]:.6g}")
 
 
-def _merge(ctx: BandSolver, done: list[dict],
-           k: int) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
+def _merge(ctx: BandSolver, done: list[dict], k: int,
+           threads: int = 1) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
     """Stack the bands' rows in order, Rayleigh–Ritz non-orthogonal neighbours, keep k.
+    The neighbours' M-products are formed in ``threads`` threads.
 
     Returns eigenvalues (k,), eigenvector rows (k, n) (row i = φ_i), the number of fixes and
     every band's eigenvalues (N(top),) ascending: all eigenvalues below the top boundary.
@@ -322,13 +324,21 @@ def _merge(ctx: BandSolver, done: list[dict],
     else:
         phi = np.vstack([r["vecs"].T if r["vecs"] is not None
                          else rows[r["row0"]:r["row0"] + r["found"]] for r in done])
-    fixes, start = 0, 0
-    for a, b in itertools.pairwise(done):
-        sa = slice(start, start + a["found"])
-        sb = slice(sa.stop, sa.stop + b["found"])
-        start = sa.stop
-        cross = phi[sa] @ _mass_times(ctx, phi[sb])
-        if cross.size and np.abs(cross).max() > ORTHO_FIX:
+    edges = np.cumsum([0] + [r["found"] for r in done])
+    pairs = [(slice(edges[i], edges[i + 1]), slice(edges[i + 1], edges[i + 2]))
+             for i in range(len(done) - 1)]
+
+    def cross_max(pair: tuple[slice, slice]) -> float:
+        cross = phi[pair[0]] @ _mass_times(ctx, phi[pair[1]])
+        return float(np.abs(cross).max()) if cross.size else 0.0
+
+    fixes = 0
+    # every neighbour product at once, in threads (the usual case: none needs a fix); a fix
+    # changes its bands, so from the first one on the pairs are redone in order, as one loop
+    needed = [m > ORTHO_FIX for m in thread_map(cross_max, pairs, threads)]
+    first = needed.index(True) if any(needed) else len(pairs)
+    for sa, sb in pairs[first:]:
+        if cross_max((sa, sb)) > ORTHO_FIX:
             both = slice(sa.start, sb.stop)
             q = phi[both]
             theta, y = scipy.linalg.eigh(q @ (ctx.stiffness @ q.T), q @ _mass_times(ctx, q))
