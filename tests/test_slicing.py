@@ -27,7 +27,7 @@ from shaperep.errors import NumericalError
 from shaperep.geometry.sources import load_mesh
 from shaperep.spectral.checks import relative_residuals
 from shaperep.spectral.engine import factor as fx
-from shaperep.spectral.engine import slicing
+from shaperep.spectral.engine import merge, slicing
 from shaperep.spectral.engine.bands import BandSolver, SlicingError
 from shaperep.spectral.engine.pardiso import load_pardiso
 from shaperep.spectral.engine.pool import Pool
@@ -389,7 +389,7 @@ def test_merge_rayleigh_ritz_fixes_non_orthogonal_neighbours(sphere3, threads):
                            "rows": type("Rows", (), {"array": np.ascontiguousarray(phi.T)})})
     done = [{"lam": lam[a:a + 10].copy(), "vecs": None, "row0": a, "found": 10}
             for a in (0, 10, 20)]
-    merged, rows, fixes, below = slicing._merge(ctx, done, 30, threads)
+    merged, rows, fixes, below = merge.merge_bands(ctx, done, 30, threads)
     assert fixes == 1
     gram = rows @ (mass @ rows.T)
     assert np.abs(gram - np.eye(30)).max() <= 1e-12

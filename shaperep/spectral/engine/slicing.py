@@ -48,15 +48,14 @@ from shaperep.errors import NumericalError
 from shaperep.spectral.engine import factor as fx
 from shaperep.spectral.engine.bands import BandSolver, SlicingError, count
 from shaperep.spectral.engine.certificate import Certificate, certify, spectrum_scale
+from shaperep.spectral.engine.merge import merge_bands
 from shaperep.spectral.engine.pardiso import load_pardiso
 from shaperep.spectral.engine.pool import Pool, SharedRows
 from shaperep.spectral.engine.reference import DENSE_LIMIT, largest_entry_signs
-from shaperep.spectral.threads import thread_map
 
 BAND = 30  # target eigenpairs per band
 QDLDL_LIMIT = 20_000  # qdldl below this many unknowns, PARDISO (if installed) above
 MAX_REPAIRS = 4
-ORTHO_FIX = 1e-10  # |φ_iᵀ M φ_j| between neighbouring bands above this: Rayleigh–Ritz
 RESIDUAL_FAIL = 1e-6  # a band whose pairs are worse than this is redone (split)
 TOL = 1e-10  # ARPACK tolerance: 1e-8 leaves band-edge pairs at residuals up to 1e-8
 
@@ -226,7 +225,7 @@ def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
         intervals = _count_and_split(pool, bounds, counts, k, band)
         done = _run_bands(pool, ctx, intervals, counts, k, band)
     stats["worker_cpu_s"] = pool.cpu_seconds
-    lam, phi, fixes, below_top = _merge(ctx, done, k, pool.workers)
+    lam, phi, fixes, below_top = merge_bands(ctx, done, k, pool.workers)
     stats["reorthogonalised_pairs"] = fixes
     start = time.perf_counter()
     certificate = _certify(factor, lam, below_top, done, ctx, ordering.backend)
@@ -304,54 +303,6 @@ def _run_bands(pool: Pool, ctx: BandSolver, intervals: list[tuple[float, float]]
             intervals += [(a, b) for a, b in ((lo, mid), (mid, hi)) if counts[b] > counts[a]]
     raise SlicingError(f"{len(failed)} band(s) still fail verification after {MAX_REPAIRS} "
                        f"repairs, near λ = {failed[0][0]:.6g}")
-
-
-def _merge(ctx: BandSolver, done: list[dict], k: int,
-           threads: int = 1) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
-    """Stack the bands' rows in order, Rayleigh–Ritz non-orthogonal neighbours, keep k.
-    The neighbours' M-products are formed in ``threads`` threads.
-
-    Returns eigenvalues (k,), eigenvector rows (k, n) (row i = φ_i), the number of fixes and
-    every band's eigenvalues (N(top),) ascending: all eigenvalues below the top boundary.
-    """
-    lam = np.concatenate([r["lam"] for r in done])
-    rows = ctx.rows.array
-    contiguous = (all(r["vecs"] is None for r in done) and done[0]["row0"] == 0
-                  and all(a["row0"] + a["found"] == b["row0"]
-                          for a, b in itertools.pairwise(done)))
-    if contiguous:
-        phi = rows[:len(lam)]
-    else:
-        phi = np.vstack([r["vecs"].T if r["vecs"] is not None
-                         else rows[r["row0"]:r["row0"] + r["found"]] for r in done])
-    edges = np.cumsum([0] + [r["found"] for r in done])
-    pairs = [(slice(edges[i], edges[i + 1]), slice(edges[i + 1], edges[i + 2]))
-             for i in range(len(done) - 1)]
-
-    def cross_max(pair: tuple[slice, slice]) -> float:
-        cross = phi[pair[0]] @ _mass_times(ctx, phi[pair[1]])
-        return float(np.abs(cross).max()) if cross.size else 0.0
-
-    fixes = 0
-    # every neighbour product at once, in threads (the usual case: none needs a fix); a fix
-    # changes its bands, so from the first one on the pairs are redone in order, as one loop
-    needed = [m > ORTHO_FIX for m in thread_map(cross_max, pairs, threads)]
-    first = needed.index(True) if any(needed) else len(pairs)
-    for sa, sb in pairs[first:]:
-        if cross_max((sa, sb)) > ORTHO_FIX:
-            both = slice(sa.start, sb.stop)
-            q = phi[both]
-            theta, y = scipy.linalg.eigh(q @ (ctx.stiffness @ q.T), q @ _mass_times(ctx, q))
-            phi[both], lam[both] = y.T @ q, theta
-            fixes += 1
-    return lam[:k].copy(), phi[:k], fixes, np.sort(lam)
-
-
-def _mass_times(ctx: BandSolver, rows: np.ndarray) -> np.ndarray:
-    """M Φ for Φ given as rows (p, n): returns (n, p)."""
-    if ctx.sq is not None:
-        return (rows * (ctx.sq * ctx.sq)).T
-    return ctx.mass @ rows.T
 
 
 def _certify(factor: fx.Factor, lam: np.ndarray, below_top: np.ndarray, done: list[dict],
