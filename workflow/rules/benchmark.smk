@@ -106,6 +106,7 @@ if BENCH.enabled:
         input:
             rows=BENCH.mesh_rows,
             errors=BENCH.mesh_errors,
+        priority: VIEW_PRIORITY
         output:
             png="results/benchmark/gallery/{mesh}.png",
             pdf="results/benchmark/gallery/{mesh}.pdf",
@@ -132,6 +133,7 @@ if BENCH.enabled:
     rule bench_interactive:
         input:
             BENCH.viewer_errors,
+        priority: VIEW_PRIORITY
         output:
             "results/benchmark/interactive/{mesh}.html",
         log:

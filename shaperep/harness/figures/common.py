@@ -92,10 +92,19 @@ def save(fig, png: str | Path, pdf: str | Path, caption: str | None = None,
         width = max(60, int(fig.get_figwidth() * 16))
         fig.text(0.5, bottom - 0.02, textwrap.fill(caption, width), ha="center", va="top",
                  fontsize=7)
+    # the tight box once, for both files: `bbox_inches="tight"` draws the figure once more per
+    # file just to measure it, and a draw is the mesh panels' 3-D projection of every face
+    # (most of a gallery's time): 3 draws instead of 4
+    # (measured at the PNG's dpi, as savefig would: text extents depend on it)
+    screen_dpi = fig.get_dpi()
+    fig.set_dpi(plt.rcParams["savefig.dpi"])
+    fig.draw_without_rendering()
+    box = fig.get_tightbbox(fig.canvas.get_renderer()).padded(plt.rcParams["savefig.pad_inches"])
+    fig.set_dpi(screen_dpi)
     with atomic_path(png) as tmp:
-        fig.savefig(tmp, format="png", bbox_inches="tight")
+        fig.savefig(tmp, format="png", bbox_inches=box)
     with atomic_path(pdf) as tmp:
-        fig.savefig(tmp, format="pdf", bbox_inches="tight", metadata={"CreationDate": None})
+        fig.savefig(tmp, format="pdf", bbox_inches=box, metadata={"CreationDate": None})
     plt.close(fig)
     if caption_out is not None:
         write_text(caption_out, (caption or "") + "\n")
