@@ -389,9 +389,41 @@ def test_merge_rayleigh_ritz_fixes_non_orthogonal_neighbours(sphere3, threads):
                            "rows": type("Rows", (), {"array": np.ascontiguousarray(phi.T)})})
     done = [{"lam": lam[a:a + 10].copy(), "vecs": None, "row0": a, "found": 10}
             for a in (0, 10, 20)]
-    merged, rows, fixes, below = merge.merge_bands(ctx, done, 30, threads)
+    merged, rows, fixes, all_lam, all_rows = merge.merge_bands(ctx, done, 30, threads)
     assert fixes == 1
     gram = rows @ (mass @ rows.T)
     assert np.abs(gram - np.eye(30)).max() <= 1e-12
     np.testing.assert_allclose(merged, lam, rtol=1e-10, atol=1e-12 * lam.max())
-    np.testing.assert_array_equal(below, np.sort(merged))
+    np.testing.assert_array_equal(all_lam, merged)
+    np.testing.assert_array_equal(all_rows, rows)
+
+
+def test_certificate_counts_from_the_bands_without_a_factorisation(sphere4, monkeypatch):
+    """The certificate's two shifts sit within the rounding margin of λ_k's cluster; with the
+    near pairs' residual bound (Kahan) they are counted from the bands' eigenvalues, with no
+    factorisation, and the counts equal those of a factorisation at the same shifts."""
+    stiffness, mass = sphere4
+    factorised = []
+    original = slicing.count
+
+    def spy(factor, sigma):
+        factorised.append(sigma)
+        return original(factor, sigma)
+
+    real_certify = slicing._certify
+
+    def certify_spied(*args):
+        monkeypatch.setattr(slicing, "count", spy)
+        try:
+            return real_certify(*args)
+        finally:
+            monkeypatch.setattr(slicing, "count", original)
+
+    monkeypatch.setattr(slicing, "_certify", certify_spied)
+    result = eigsh_sliced(stiffness, mass, 120, workers=1)
+    assert factorised == []
+    c = result.certificate
+    pencil = fx.Pencil.build(stiffness, mass)
+    factor = fx.make_factor(pencil, fx.make_ordering(pencil, "qdldl"))
+    assert factor.factor(c.shift_below) == c.count_below
+    assert factor.factor(c.shift_above) == c.count_above == 120

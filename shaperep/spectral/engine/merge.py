@@ -17,13 +17,14 @@ from shaperep.spectral.threads import thread_map
 ORTHO_FIX = 1e-10  # |φ_iᵀ M φ_j| between neighbouring bands above this: Rayleigh–Ritz
 
 
-def merge_bands(ctx: BandSolver, done: list[dict], k: int,
-                threads: int = 1) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
+def merge_bands(ctx: BandSolver, done: list[dict], k: int, threads: int = 1
+                ) -> tuple[np.ndarray, np.ndarray, int, np.ndarray, np.ndarray]:
     """Stack the bands' rows in order, Rayleigh–Ritz non-orthogonal neighbours, keep k.
     The neighbours' M-products are formed in ``threads`` threads.
 
-    Returns eigenvalues (k,), eigenvector rows (k, n) (row i = φ_i), the number of fixes and
-    every band's eigenvalues (N(top),) ascending: all eigenvalues below the top boundary.
+    Returns eigenvalues (k,), eigenvector rows (k, n) (row i = φ_i), the number of fixes, and
+    every band's pairs: eigenvalues (N(top),) — all eigenvalues below the top boundary — and
+    their rows (N(top), n), of which the first two are prefixes.
     """
     lam = np.concatenate([r["lam"] for r in done])
     rows = ctx.rows.array
@@ -55,7 +56,7 @@ def merge_bands(ctx: BandSolver, done: list[dict], k: int,
             theta, y = scipy.linalg.eigh(q @ (ctx.stiffness @ q.T), q @ _mass_times(ctx, q))
             phi[both], lam[both] = y.T @ q, theta
             fixes += 1
-    return lam[:k].copy(), phi[:k], fixes, np.sort(lam)
+    return lam[:k].copy(), phi[:k], fixes, lam, phi
 
 
 def _mass_times(ctx: BandSolver, rows: np.ndarray) -> np.ndarray:

@@ -225,10 +225,10 @@ def _eigsh_sliced(stiffness, mass, k, *, workers, backend, tol, ordering, band,
         intervals = _count_and_split(pool, bounds, counts, k, band)
         done = _run_bands(pool, ctx, intervals, counts, k, band)
     stats["worker_cpu_s"] = pool.cpu_seconds
-    lam, phi, fixes, below_top = merge_bands(ctx, done, k, pool.workers)
+    lam, phi, fixes, all_lam, all_rows = merge_bands(ctx, done, k, pool.workers)
     stats["reorthogonalised_pairs"] = fixes
     start = time.perf_counter()
-    certificate = _certify(factor, lam, below_top, done, ctx, ordering.backend)
+    certificate = _certify(factor, lam, all_lam, all_rows, done, ctx, ordering.backend)
     stats["check_s"] = time.perf_counter() - start
     signs = largest_entry_signs(phi.T)  # the package's one sign rule, applied in place
     phi[signs < 0] *= -1.0
@@ -305,28 +305,44 @@ def _run_bands(pool: Pool, ctx: BandSolver, intervals: list[tuple[float, float]]
                        f"repairs, near λ = {failed[0][0]:.6g}")
 
 
-def _certify(factor: fx.Factor, lam: np.ndarray, below_top: np.ndarray, done: list[dict],
-             ctx: BandSolver, backend: str) -> Certificate:
+def _certify(factor: fx.Factor, lam: np.ndarray, all_lam: np.ndarray, all_rows: np.ndarray,
+             done: list[dict], ctx: BandSolver, backend: str) -> Certificate:
     """The inertia certificate of the merged pairs (the bands' residuals are checked again on
     the final basis by the caller).
 
     Below the top boundary t the counts are already known: every interval between counted
     shifts gave exactly as many pairs as Sylvester's count says lie in it, so the computed
-    eigenvalues ``below_top`` are all N(t) eigenvalues below t, each within its residual of a
-    distinct exact one (the caller checks M-orthonormality). N(σ) for σ < t is then the number
-    of them below σ — exact as long as none lies within rounding of σ; the certificate's shifts
-    sit half a cluster window (1e-8 relative) away from λ_k's cluster, far beyond that, and a
-    shift that comes closer, or lies above t, is counted by a factorisation as before. This
-    saves the two factorisations the certificate cost (≈ 10 s with SuperLU at 164k vertices).
+    eigenvalues ``all_lam`` (their rows ``all_rows``) are all N(t) eigenvalues below t, each
+    matched to a distinct exact one (the caller checks M-orthonormality). N(σ) for σ < t is
+    then the number of them below σ, provided no exact eigenvalue matched to a computed one
+    can lie on the other side of σ. Computed eigenvalues far from σ (beyond 10³ × the bands'
+    relative residual × max(|σ|, scale)) are taken as clear of it; for the few nearer ones —
+    the certificate's shifts sit half a cluster window (1e-8 relative) from λ_k's cluster,
+    well inside that margin — the bound is computed: for M-orthonormal φ̃ with residuals
+    R = SΦ̃ − MΦ̃Λ̃, those p computed eigenvalues match p exact ones within ‖M^{-½}R‖₂ ≤
+    ‖M^{-½}R‖_F (Kahan's theorem for the symmetric M^{-½}SM^{-½}), so if each lies more than
+    twice that from σ the count stands. Otherwise (or above t, or a non-diagonal M) σ is
+    counted by a factorisation. This spares the certificate its two factorisations in the
+    usual case (a few sparse products instead).
     """
     residual = max(float(r["residual"]) for r in done)
     scale = spectrum_scale(ctx.stiffness, ctx.mass)
     top = float(done[-1]["hi"])
+    order = np.argsort(all_lam, kind="stable")
+    below_top = all_lam[order]
+
+    def clear_of(sigma: float, near: np.ndarray) -> bool:
+        if ctx.sq is None:
+            return False
+        rows = all_rows[order[near]]  # (p, n)
+        r = ctx.stiffness @ rows.T - (rows * (ctx.sq * ctx.sq)).T * below_top[near]
+        bound = float(np.linalg.norm(r / ctx.sq[:, None]))  # ‖M^{-½}R‖_F
+        return bool(np.abs(below_top[near] - sigma).min() > 2.0 * bound)
 
     def counter(sigma: float) -> int:
         rounding = 1e3 * max(residual, 1e-14) * max(abs(sigma), scale)
-        if sigma < top and (below_top.size == 0
-                            or float(np.abs(below_top - sigma).min()) > rounding):
+        near = np.flatnonzero(np.abs(below_top - sigma) <= rounding)
+        if sigma < top and (near.size == 0 or clear_of(sigma, near)):
             return int(np.count_nonzero(below_top < sigma))
         _, c = count(factor, sigma)
         if c is None:
