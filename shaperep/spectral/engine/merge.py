@@ -24,7 +24,7 @@ def merge_bands(ctx: BandSolver, done: list[dict], k: int, threads: int = 1
 
     Returns eigenvalues (k,), eigenvector rows (k, n) (row i = φ_i), the number of fixes, and
     every band's pairs: eigenvalues (N(top),) — all eigenvalues below the top boundary — and
-    their rows (N(top), n), of which the first two are prefixes.
+    their rows (N(top), n), whose first k are the first two.
     """
     lam = np.concatenate([r["lam"] for r in done])
     rows = ctx.rows.array
