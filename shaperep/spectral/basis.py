@@ -135,7 +135,7 @@ def _checksum(arrays: dict[str, np.ndarray]) -> str:
     for name in sorted(arrays):
         a = np.ascontiguousarray(arrays[name])
         digest.update(f"{name}:{a.dtype.str}:{a.shape}".encode())
-        digest.update(a.tobytes())
+        digest.update(memoryview(a))  # the same bytes as a.tobytes(), without the copy
     return digest.hexdigest()
 
 
