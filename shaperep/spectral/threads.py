@@ -1,6 +1,6 @@
 """Threads for the parent's own block work: the basis checks' column chunks and band windows
 (:mod:`shaperep.spectral.checks`) and the engine's merge of neighbouring bands
-(:mod:`shaperep.spectral.engine.slicing`). The work is sparse products (SciPy's sparsetools),
+(:mod:`shaperep.spectral.engine.merge`). The work is sparse products (SciPy's sparsetools),
 NumPy matmul (BLAS) and NumPy reductions over blocks, all of which release the GIL, so the
 threads run in parallel; each uses one BLAS thread (the caller's threadpoolctl limit), so a job
 never runs more threads than its budget. Results come back in task order, so they do not

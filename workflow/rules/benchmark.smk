@@ -102,11 +102,14 @@ if BENCH.enabled:
         script:
             "../scripts/bench_figures.py"
 
+    # a mesh's gallery and viewer run as soon as its jobs are done (priority PRIORITY_MESH, above
+    # every bench_job's): a ready job left waiting costs Snakemake a stat of each of its inputs
+    # in every scheduling round (most of its own CPU in the first cold run: docs/benchmark.md)
     rule bench_gallery:
         input:
             rows=BENCH.mesh_rows,
             errors=BENCH.mesh_errors,
-        priority: VIEW_PRIORITY
+        priority: PRIORITY_MESH
         output:
             png="results/benchmark/gallery/{mesh}.png",
             pdf="results/benchmark/gallery/{mesh}.pdf",
@@ -133,7 +136,7 @@ if BENCH.enabled:
     rule bench_interactive:
         input:
             BENCH.viewer_errors,
-        priority: VIEW_PRIORITY
+        priority: PRIORITY_MESH
         output:
             "results/benchmark/interactive/{mesh}.html",
         log:

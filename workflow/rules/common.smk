@@ -7,7 +7,7 @@ import sys
 from snakemake.io import report as in_report
 
 from shaperep.errors import ShapeRepError
-from shaperep.harness.benchmark.plan import VIEW_PRIORITY, BenchmarkPlan
+from shaperep.harness.benchmark.plan import BenchmarkPlan
 from shaperep.harness.plan import PRIORITY_MESH, WorkflowPlan
 
 try:

@@ -19,12 +19,6 @@ from typing import Any
 from shaperep.errors import ShapeRepError
 
 CATEGORY_NAMES = ("cad", "scan", "cartoon", "genus>0", "open")
-VIEW_PRIORITY = 1000
-"""Priority of a mesh's gallery and viewer jobs, above every (mesh, method) job's (the plan's
-expected work, below :data:`shaperep.harness.plan.PRIORITY_MESH`): each runs as soon as its
-mesh's jobs are done. A ready job left waiting costs Snakemake a stat of each of its inputs in
-every scheduling round; with galleries waiting behind the long jobs that was most of
-Snakemake's own CPU in the measured cold run (py-spy: the scheduler's input sizes)."""
 
 
 def registry_categories() -> dict[str, list[str]]:
