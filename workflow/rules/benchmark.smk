@@ -109,7 +109,6 @@ if BENCH.enabled:
         input:
             rows=BENCH.mesh_rows,
             errors=BENCH.mesh_errors,
-        priority: PRIORITY_MESH
         output:
             png="results/benchmark/gallery/{mesh}.png",
             pdf="results/benchmark/gallery/{mesh}.pdf",
@@ -118,6 +117,7 @@ if BENCH.enabled:
             "results/logs/benchmark/gallery/{mesh}.log",
         benchmark:
             "results/benchmarks/benchmark/gallery/{mesh}.tsv"
+        priority: PRIORITY_MESH
         conda:
             "../envs/shaperep.yaml"
         threads: 1
@@ -136,13 +136,13 @@ if BENCH.enabled:
     rule bench_interactive:
         input:
             BENCH.viewer_errors,
-        priority: PRIORITY_MESH
         output:
             "results/benchmark/interactive/{mesh}.html",
         log:
             "results/logs/benchmark/interactive/{mesh}.log",
         benchmark:
             "results/benchmarks/benchmark/interactive/{mesh}.tsv"
+        priority: PRIORITY_MESH
         conda:
             "../envs/shaperep.yaml"
         threads: 1
