@@ -93,27 +93,30 @@ class BandSolver:
                    deflations=0)
         lam = np.empty(0)
         vec = np.empty((n, 0))
+        worst = 0.0  # the largest relative residual of the pairs found so far
         for _ in range(MAX_DEFLATIONS + 1):
             missing = m - len(lam)
             nev = min(missing + max(2, math.ceil(0.05 * missing)), n - 2 - vec.shape[1])
             if nev < 1:
                 break
             try:
-                new_lam, new_vec = self._inside(centre, nev, lo, hi, vec, out)
+                new_lam, new_vec, new_worst = self._inside(centre, nev, lo, hi, vec, out)
             except spla.ArpackNoConvergence:
                 out["error"] = "ARPACK did not converge"
                 return out
             if new_lam.size == 0:
                 break
             lam, vec = np.concatenate([lam, new_lam]), np.hstack([vec, new_vec])
+            worst = max(worst, new_worst)
             if len(lam) >= m:
                 break
             out["deflations"] += 1
-        if out["deflations"]:
+        if out["deflations"]:  # new vectors: their residuals are computed afresh
             lam, vec = self._rayleigh_ritz(vec)
+            worst = float(self.residuals(lam, vec).max(initial=0.0))
         order = np.argsort(lam, kind="stable")
         lam, vec = lam[order], vec[:, order]
-        out["residual"] = float(self.residuals(lam, vec).max(initial=0.0))
+        out["residual"] = worst  # (the order does not change the largest)
         out.update(lam=lam, found=len(lam), ok=True, vecs=None, row0=row0)
         if row0 >= 0 and len(lam) <= m:  # rows row0 … row0 + m − 1 are this band's
             self.rows.array[row0:row0 + len(lam)] = vec.T
@@ -122,18 +125,20 @@ class BandSolver:
         return out
 
     def _inside(self, centre: float, nev: int, lo: float, hi: float, locked: np.ndarray,
-                out: dict) -> tuple[np.ndarray, np.ndarray]:
-        """Eigenpairs in [lo, hi) from nev nearest ``centre``, ``locked`` (n, p) projected out;
-        re-run with a 100× tighter tolerance when the residual misses :data:`RESIDUAL_GOAL`."""
+                out: dict) -> tuple[np.ndarray, np.ndarray, float]:
+        """Eigenpairs in [lo, hi) from nev nearest ``centre``, ``locked`` (n, p) projected out,
+        and their largest relative residual; re-run with a 100× tighter tolerance when that
+        misses :data:`RESIDUAL_GOAL`."""
         tol = self.tol
         for _ in range(2):
             lam, vec = self._arpack(centre, nev, tol, locked, out)
             inside = np.flatnonzero(np.isfinite(lam) & (lam >= lo) & (lam < hi))
             lam, vec = lam[inside], vec[:, inside]
-            if float(self.residuals(lam, vec).max(initial=0.0)) <= RESIDUAL_GOAL:
+            worst = float(self.residuals(lam, vec).max(initial=0.0))
+            if worst <= RESIDUAL_GOAL:
                 break
             tol, out["tightened"] = tol * 1e-2, 1
-        return lam, vec
+        return lam, vec, worst
 
     def _arpack(self, centre: float, nev: int, tol: float, locked: np.ndarray,
                 out: dict) -> tuple[np.ndarray, np.ndarray]:
