@@ -1,7 +1,5 @@
 """``python -m shaperep`` runs the command line."""
 
-import sys
+from shaperep.cli import entry
 
-from shaperep.cli import main
-
-sys.exit(main())
+entry()

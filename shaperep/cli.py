@@ -15,6 +15,7 @@ or its help printed (:mod:`shaperep.cli_parser`; hence their metavars), so
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
 import os
@@ -286,5 +287,20 @@ def _with_context(args: argparse.Namespace, message: str) -> str:
     return f"{prefix}{message} [job: {job}]"
 
 
+def entry() -> None:
+    """The ``shaperep`` command: :func:`main`, then exit with its status.
+
+    Before exiting, every object still alive is moved out of the garbage collector's reach
+    (``gc.freeze``): the interpreter's last collection would otherwise walk all of NumPy's and
+    SciPy's objects only to free them at exit (≈ 40 ms of a 1.2 s ``shaperep basis`` on the
+    horse; docs/performance.md). Nothing is skipped: atexit handlers, flushes and module
+    teardown still run. In-process callers (the tests) call :func:`main`, which does not
+    freeze.
+    """
+    code = main()
+    gc.freeze()
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
