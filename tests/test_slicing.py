@@ -385,7 +385,8 @@ def test_merge_rayleigh_ritz_fixes_non_orthogonal_neighbours(sphere3, threads):
     phi = phi.copy()
     phi[:, 10] = (phi[:, 10] + 1e-6 * phi[:, 9]) / np.sqrt(1 + 1e-12)
     sq = np.sqrt(mass.diagonal())
-    ctx = type("Ctx", (), {"sq": sq, "mass": mass, "stiffness": stiffness,
+    ctx = type("Ctx", (), {"sq": sq, "mass": mass, "mass_diag": mass.diagonal(),
+                           "stiffness": stiffness,
                            "rows": type("Rows", (), {"array": np.ascontiguousarray(phi.T)})})
     done = [{"lam": lam[a:a + 10].copy(), "vecs": None, "row0": a, "found": 10}
             for a in (0, 10, 20)]

@@ -61,7 +61,7 @@ class BandSolver:
         self.v0 = np.random.default_rng(SEED).standard_normal(n)
         self.stiffness = sp.csr_matrix((pencil.s_data, pencil.indices, pencil.indptr), (n, n))
         self.mass = sp.csr_matrix((pencil.m_data, pencil.indices, pencil.indptr), (n, n))
-        d = pencil.mass_diag
+        self.mass_diag = d = pencil.mass_diag  # (n,) for a diagonal M, else None
         self.sq = None if d is None else np.sqrt(d)
         self.s_norm = float(spla.norm(self.stiffness, 1))
         pos = pencil.diag_pos  # the spectrum's scale, for the null pairs' residual

@@ -60,7 +60,9 @@ def merge_bands(ctx: BandSolver, done: list[dict], k: int, threads: int = 1
 
 
 def _mass_times(ctx: BandSolver, rows: np.ndarray) -> np.ndarray:
-    """M Φ for Φ given as rows (p, n): returns (n, p)."""
-    if ctx.sq is not None:
-        return (rows * (ctx.sq * ctx.sq)).T
+    """M Φ for Φ given as rows (p, n): returns (n, p) (a diagonal M by its exact diagonal,
+    not the square of the bands' √M)."""
+    diag = ctx.mass_diag
+    if diag is not None:
+        return (rows * diag).T
     return ctx.mass @ rows.T

@@ -332,12 +332,12 @@ def _certify(factor: fx.Factor, lam: np.ndarray, all_lam: np.ndarray, all_rows: 
     below_top = all_lam[order]
 
     def clear_of(sigma: float, near: np.ndarray) -> bool:
-        if ctx.sq is None:
+        if ctx.mass_diag is None:
             return False
         # ρ by hand rather than through checks._residuals: the pencil stores M on S's
-        # pattern, so only ctx.sq says that it is diagonal
+        # pattern, so only ctx.mass_diag says that it is diagonal
         rows = all_rows[order[near]]  # (p, n)
-        r = ctx.stiffness @ rows.T - (rows * (ctx.sq * ctx.sq)).T * below_top[near]
+        r = ctx.stiffness @ rows.T - (rows * ctx.mass_diag).T * below_top[near]
         bound = float(np.linalg.norm(r / ctx.sq[:, None]))  # ‖M^{-½}R‖_F
         return bool(np.abs(below_top[near] - sigma).min() > 2.0 * bound)
 
