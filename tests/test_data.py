@@ -7,7 +7,6 @@ import re
 import shutil
 
 import pytest
-from conftest import DEFAULT_MIRROR
 
 from shaperep.cli import main
 from shaperep.errors import DataError
@@ -70,10 +69,10 @@ def test_mismatched_mirror_file_is_refused_and_never_used(tmp_path, monkeypatch,
 
 
 def test_one_flipped_byte_in_a_real_mirror_file_is_refused(tmp_path, monkeypatch, entry,
-                                                           no_network, capsys):
-    source = DEFAULT_MIRROR / entry.file
+                                                           no_network, capsys, mirror):
+    source = mirror / entry.file  # the configured mirror (SHAPEREP_MESH_DIR or the default)
     if not source.is_file():
-        pytest.skip(f"no mesh mirror at {DEFAULT_MIRROR}")
+        pytest.skip(f"{entry.file} is not in the mesh mirror {mirror}")
     target = tmp_path / "mirror" / entry.file
     target.parent.mkdir(parents=True)
     shutil.copy(source, target)
