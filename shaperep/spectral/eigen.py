@@ -191,16 +191,15 @@ def solve_eigenbasis(stiffness, mass, k: int, solver: str | None = None,
     s_scale = power_of_two_near(stiffness.diagonal())
     m_scale = power_of_two_near(mass.diagonal())
     scaled_s, scaled_m = stiffness / s_scale, mass / m_scale
-    threads = threads or (DEFAULT_WORKERS if name in PROCESS_PARALLEL else DEFAULT_THREADS)
-    with threadpool_limits(limits=1 if name in PROCESS_PARALLEL else threads):
+    parallel = name in PROCESS_PARALLEL
+    threads = threads or (DEFAULT_WORKERS if parallel else DEFAULT_THREADS)
+    # ldlt's workers and its checks (column blocks in `threads` Python threads) each run on one
+    # BLAS thread (two OpenBLAS threads spin when the other core is busy: 10–40× slower
+    # measured under load); the other solvers and their checks on `threads` BLAS threads
+    with threadpool_limits(limits=1 if parallel else threads):
         start = time.perf_counter()
         raw = SOLVERS[name](scaled_s, scaled_m, k, threads, cache)
         seconds = time.perf_counter() - start
-    # the checks: ldlt's are column blocks in `threads` Python threads, each on one BLAS
-    # thread (two OpenBLAS threads spin when the other core is busy: 10–40× slower measured
-    # under load); the other solvers' on their BLAS threads
-    parallel = name in PROCESS_PARALLEL
-    with threadpool_limits(limits=1 if parallel else threads):
         checked, certificate, repaired = _certified(scaled_s, scaled_m, raw, name, seconds,
                                                     cache, threads if parallel else 1)
     # (S/s) φ' = λ' (M/m) φ'  ⇔  S φ = λ M φ with λ = λ' s/m and φ = φ' / √m; both exact
