@@ -41,7 +41,7 @@ def merge_bands(ctx: BandSolver, done: list[dict], k: int, threads: int = 1
              for i in range(len(done) - 1)]
 
     def cross_max(pair: tuple[slice, slice]) -> float:
-        cross = phi[pair[0]] @ _mass_times(ctx, phi[pair[1]])
+        cross = phi[pair[0]] @ mass_times_rows(ctx, phi[pair[1]])
         return float(np.abs(cross).max()) if cross.size else 0.0
 
     fixes = 0
@@ -53,13 +53,13 @@ def merge_bands(ctx: BandSolver, done: list[dict], k: int, threads: int = 1
         if cross_max((sa, sb)) > ORTHO_FIX:
             both = slice(sa.start, sb.stop)
             q = phi[both]
-            theta, y = scipy.linalg.eigh(q @ (ctx.stiffness @ q.T), q @ _mass_times(ctx, q))
+            theta, y = scipy.linalg.eigh(q @ (ctx.stiffness @ q.T), q @ mass_times_rows(ctx, q))
             phi[both], lam[both] = y.T @ q, theta
             fixes += 1
     return lam[:k].copy(), phi[:k], fixes, lam, phi
 
 
-def _mass_times(ctx: BandSolver, rows: np.ndarray) -> np.ndarray:
+def mass_times_rows(ctx: BandSolver, rows: np.ndarray) -> np.ndarray:
     """M Φ for Φ given as rows (p, n): returns (n, p) (a diagonal M by its exact diagonal,
     not the square of the bands' √M)."""
     diag = ctx.mass_diag

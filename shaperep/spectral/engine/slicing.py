@@ -48,7 +48,7 @@ from shaperep.errors import NumericalError
 from shaperep.spectral.engine import factor as fx
 from shaperep.spectral.engine.bands import BandSolver, SlicingError, count
 from shaperep.spectral.engine.certificate import Certificate, certify, spectrum_scale
-from shaperep.spectral.engine.merge import merge_bands
+from shaperep.spectral.engine.merge import mass_times_rows, merge_bands
 from shaperep.spectral.engine.pardiso import load_pardiso
 from shaperep.spectral.engine.pool import Pool, SharedRows
 from shaperep.spectral.engine.reference import DENSE_LIMIT, largest_entry_signs
@@ -337,7 +337,7 @@ def _certify(factor: fx.Factor, lam: np.ndarray, all_lam: np.ndarray, all_rows: 
         # ρ by hand rather than through checks._residuals: the pencil stores M on S's
         # pattern, so only ctx.mass_diag says that it is diagonal
         rows = all_rows[order[near]]  # (p, n)
-        r = ctx.stiffness @ rows.T - (rows * ctx.mass_diag).T * below_top[near]
+        r = ctx.stiffness @ rows.T - mass_times_rows(ctx, rows) * below_top[near]
         bound = float(np.linalg.norm(r / ctx.sq[:, None]))  # ‖M^{-½}R‖_F
         return bool(np.abs(below_top[near] - sigma).min() > 2.0 * bound)
 
