@@ -163,11 +163,39 @@ def test_banded_check_bounds_a_far_block_inner_product(problem, baseline):
     stiffness, mass = problem
     lam, phi = baseline.eigenvalues[:60], baseline.eigenvectors[:, :60].copy()
     phi[:, 0] += 1e-9 * phi[:, 59]
-    _, rho = checks._residuals(stiffness, mass, lam, phi)
+    bands = (20, 20, 20)
+    columns = checks.column_pass(stiffness, mass, lam, phi, bands=bands)
     true = _gram_deviation(mass, phi)
     assert true >= 0.9e-9
-    bound = checks.banded_orthonormality(mass, lam, phi, (20, 20, 20), rho)
+    bound = checks.banded_orthonormality(lam, bands, columns.rho, columns.grams)
     assert bound is not None and true <= bound <= 1e3 * true
+
+
+def test_column_pass_over_bands_gives_the_gram_matrix_blocks(problem, baseline):
+    """The pass's band blocks are the whole Gram matrix's diagonal blocks and the blocks just
+    above them (to round-off), with bands of unequal sizes; its residuals are the chunked
+    pass's bit for bit (the same products per column)."""
+    stiffness, mass = problem
+    lam, phi = baseline.eigenvalues, baseline.eigenvectors
+    bands = (17, 23, 19, 21)
+    columns = checks.column_pass(stiffness, mass, lam, phi, bands=bands)
+    gram = phi.T @ (mass @ phi)
+    edges = np.cumsum((0, *bands))
+    for b, (own, cross) in enumerate(columns.grams):
+        here = slice(edges[b], edges[b + 1])
+        after = slice(edges[b + 1], edges[min(b + 2, len(bands))])
+        np.testing.assert_allclose(own, gram[here, here], rtol=0, atol=1e-14)
+        assert cross.shape == (bands[b], after.stop - after.start)
+        np.testing.assert_allclose(cross, gram[here, after], rtol=0, atol=1e-14)
+    chunked = checks.column_pass(stiffness, mass, lam, phi)
+    np.testing.assert_array_equal(columns.relative, chunked.relative)
+    np.testing.assert_allclose(columns.rho, chunked.rho, rtol=1e-12)
+    flipped = phi * np.where(np.arange(len(lam)) % 3 == 0, -1.0, 1.0)  # a third flipped
+    expected = largest_entry_signs(flipped)
+    assert (expected < 0).sum() == len(range(0, len(lam), 3))
+    for blocks in (bands, None):
+        got = checks.column_pass(stiffness, mass, lam, flipped, bands=blocks).signs
+        np.testing.assert_array_equal(got, expected)
 
 
 def test_banded_check_falls_back_to_the_gram_matrix(problem, baseline):
@@ -192,19 +220,25 @@ def test_engine_basis_is_checked_band_by_band(problem):
 
 @pytest.mark.parametrize("threads", [2, 3])
 def test_checks_in_threads_give_the_serial_values_bit_for_bit(problem, baseline, threads):
-    """The checks' column chunks and band windows computed in threads: the residuals, ρ, the
-    orthonormality bound and the signed basis are the serial ones exactly (fixed chunks,
-    results assembled in order), so a job's numbers do not depend on its thread budget."""
+    """The checks' column blocks (chunks, or bands) computed in threads: the residuals, ρ, the
+    band Gram blocks, the orthonormality bound and the signed basis are the serial ones
+    exactly (fixed blocks, results assembled in order), so a job's numbers do not depend on
+    its thread budget."""
     stiffness, mass = problem
     lam, phi = baseline.eigenvalues, baseline.eigenvectors
-    serial = checks._residuals(stiffness, mass, lam, phi, threads=1)
-    threaded = checks._residuals(stiffness, mass, lam, phi, threads=threads)
     assert len(lam) > 2 * checks.CHUNK  # several chunks per thread
-    np.testing.assert_array_equal(threaded[0], serial[0])
-    np.testing.assert_array_equal(threaded[1], serial[1])
     blocks = (20, 20, 20, 20)
-    assert (checks.banded_orthonormality(mass, lam, phi, blocks, serial[1], threads=threads)
-            == checks.banded_orthonormality(mass, lam, phi, blocks, serial[1]))
+    for bands in (None, blocks):
+        serial = checks.column_pass(stiffness, mass, lam, phi, bands=bands)
+        threaded = checks.column_pass(stiffness, mass, lam, phi, threads=threads, bands=bands)
+        np.testing.assert_array_equal(threaded.relative, serial.relative)
+        np.testing.assert_array_equal(threaded.rho, serial.rho)
+    for (own, cross), (own1, cross1) in zip(threaded.grams, serial.grams, strict=True):
+        np.testing.assert_array_equal(own, own1)
+        np.testing.assert_array_equal(cross, cross1)
+    bound = checks.banded_orthonormality(lam, blocks, threaded.rho, threaded.grams)
+    assert bound is not None and bound == checks.banded_orthonormality(
+        lam, blocks, serial.rho, serial.grams)
     one = checks.finalise(stiffness, mass, lam, phi.copy(), "ldlt", 0.0, blocks)
     many = checks.finalise(stiffness, mass, lam, phi.copy(), "ldlt", 0.0, blocks,
                            threads=threads)

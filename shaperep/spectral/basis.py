@@ -24,6 +24,11 @@ from shaperep.io import atomic_path
 
 def diagonal_of(matrix: sp.spmatrix) -> np.ndarray | None:
     """The diagonal (n,) of a sparse matrix that has no off-diagonal entries, else None."""
+    n = matrix.shape[0]
+    if (sp.issparse(matrix) and matrix.format == "csr" and matrix.shape == (n, n)
+            and matrix.nnz == n and np.array_equal(matrix.indptr, np.arange(n + 1))
+            and np.array_equal(matrix.indices, np.arange(n))):
+        return matrix.data.copy()  # the lumped mass as the package stores it: no conversion
     coo = sp.coo_matrix(matrix)
     return coo.diagonal() if np.all(coo.row == coo.col) else None
 

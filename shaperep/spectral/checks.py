@@ -5,6 +5,8 @@ solvers, the fitted bases' Ritz pairs use :func:`relative_residuals`)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
@@ -13,7 +15,7 @@ import scipy.sparse.linalg as spla
 from shaperep.errors import NumericalError
 from shaperep.spectral.basis import Eigenbasis, diagonal_of
 from shaperep.spectral.engine.certificate import spectrum_scale
-from shaperep.spectral.engine.reference import largest_entry_signs
+from shaperep.spectral.engine.reference import signs_from_extremes
 from shaperep.spectral.threads import thread_map
 
 ORTHONORMALITY_TOL = 1e-8
@@ -21,7 +23,8 @@ RESIDUAL_TOL = 1e-6
 #: |ΦᵀMΦ − I| above this is re-orthonormalised (Cholesky of the Gram matrix); the check is
 #: :data:`ORTHONORMALITY_TOL`
 REORTHONORMALISE = 1e-10
-#: columns per residual chunk: fixed, so the values do not depend on the number of threads
+#: columns per block of a column pass not over bands: fixed, so the values do not depend on
+#: the number of threads
 CHUNK = 32
 
 
@@ -43,29 +46,69 @@ def relative_residuals(stiffness, mass, eigenvalues, eigenvectors,
     eigenvalues), not to the pairs returned: with k = 1 the only pair is the null one.
     ``threads``: column chunks computed in that many threads (the values do not depend on it).
     """
-    return _residuals(stiffness, mass, eigenvalues, eigenvectors, threads)[0]
+    return column_pass(stiffness, mass, eigenvalues, eigenvectors, threads=threads).relative
 
 
-def _residuals(stiffness, mass, eigenvalues, eigenvectors,
-               threads: int = 1) -> tuple[np.ndarray, np.ndarray | None]:
-    """(relative residuals (k,), ρ = ‖M^{-½}(Sφ − λMφ)‖ (k,) or None for a non-diagonal M),
-    in chunks of :data:`CHUNK` columns (no n × k temporary), in ``threads`` threads."""
+@dataclass(frozen=True)
+class ColumnPass:
+    """What one pass over Φ's columns gives (:func:`column_pass`).
+
+    Attributes
+    ----------
+    relative : (k,) relative residuals (:func:`relative_residuals`).
+    rho : (k,) ρ = ‖M^{-½}(Sφ − λMφ)‖, or None for a non-diagonal M.
+    signs : (k,) the sign rule's signs of the columns
+        (:func:`~shaperep.spectral.engine.reference.largest_entry_signs`).
+    grams : for a pass over bands, per band b the (m_b, m_b) block Φ_bᵀMΦ_b and the
+        (m_b, m_{b+1}) block Φ_bᵀMΦ_{b+1} with the next band ((m_b, 0) for the last);
+        None for a pass in plain chunks.
+    """
+
+    relative: np.ndarray
+    rho: np.ndarray | None
+    signs: np.ndarray
+    grams: list[tuple[np.ndarray, np.ndarray]] | None = None
+
+
+def column_pass(stiffness, mass, eigenvalues, eigenvectors, *, threads: int = 1,
+                bands: tuple[int, ...] | None = None) -> ColumnPass:
+    """The checks' one pass over Φ (n, k), in blocks of columns — the ``bands`` (sizes
+    summing to k, consecutive pairs) when given, else :data:`CHUNK` columns — computed in
+    ``threads`` threads (the values do not depend on it; no n × k temporary).
+
+    Each block reads its φ once for Sφ and Mφ; from these come r = Sφ − λMφ, ‖r‖, ‖Sφ‖ and
+    ρ, beside the columns' extremes for the sign rule, and for bands also the band's M-Gram
+    block Φ_bᵀ(MΦ_b) and its product (MΦ_b)ᵀΦ_{b+1} with the next band, which
+    :func:`banded_orthonormality` needs (so the orthonormality check costs no second pass
+    over Φ). ``bands`` requires a diagonal M.
+    """
     k = eigenvectors.shape[1]
     diag = diagonal_of(mass)
     inv_diag = 1.0 / diag if diag is not None else None
+    if bands is not None and (diag is None or sum(bands) != k):
+        raise ValueError("a pass over bands needs a diagonal mass and band sizes summing to k")
+    sizes = bands if bands is not None else (CHUNK,) * -(-k // CHUNK)
+    edges = np.minimum(np.cumsum((0, *sizes)), k)
 
-    def chunk(cols: slice) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    def block(b: int) -> tuple:
+        cols = slice(edges[b], edges[b + 1])
         phi = eigenvectors[:, cols]
         s_phi = stiffness @ phi
         s_sq = np.einsum("ij,ij->j", s_phi, s_phi)
-        r = times_mass(mass, phi)  # r = Sφ − λMφ, then r² in place: one chunk temporary
+        # Mφ (a diagonal M as a row scaling, as times_mass), then r = Sφ − λMφ, then r² in
+        # place: one temporary
+        r = diag[:, None] * phi if diag is not None else mass @ phi
+        grams = None
+        if bands is not None:  # (MΦ_b)ᵀ[Φ_b Φ_{b+1}]: both blocks in one GEMM
+            both = r.T @ eigenvectors[:, edges[b]:edges[min(b + 2, len(sizes))]]
+            grams = (both[:, :phi.shape[1]], both[:, phi.shape[1]:])
         r *= -eigenvalues[cols]
         r += s_phi
         np.square(r, out=r)
-        return r.sum(axis=0), s_sq, (inv_diag @ r if inv_diag is not None else None)
+        return (r.sum(axis=0), s_sq, (inv_diag @ r if inv_diag is not None else None), grams,
+                phi.max(axis=0), phi.min(axis=0))
 
-    chunks = [slice(a, min(a + CHUNK, k)) for a in range(0, k, CHUNK)]
-    parts = thread_map(chunk, chunks, threads)
+    parts = thread_map(block, range(len(sizes)), threads)
     r_norm = np.sqrt(np.concatenate([p[0] for p in parts]))
     s_norm = np.sqrt(np.concatenate([p[1] for p in parts]))
     rho = np.sqrt(np.concatenate([p[2] for p in parts])) if inv_diag is not None else None
@@ -75,48 +118,44 @@ def _residuals(stiffness, mass, eigenvalues, eigenvectors,
         phi_norm[null] = np.linalg.norm(eigenvectors[:, null], axis=0)
     scale = spla.norm(stiffness, 1) * phi_norm
     relative = np.where(null, r_norm / scale, r_norm / np.maximum(s_norm, 1e-300))
-    return relative, rho
+    signs = signs_from_extremes(np.concatenate([p[4] for p in parts]),
+                                np.concatenate([p[5] for p in parts]), eigenvectors)
+    return ColumnPass(relative, rho, signs,
+                      [p[3] for p in parts] if bands is not None else None)
 
 
-def banded_orthonormality(mass, eigenvalues, phi, blocks: tuple[int, ...],
-                          rho: np.ndarray, threads: int = 1) -> float | None:
+def banded_orthonormality(eigenvalues, bands: tuple[int, ...], rho: np.ndarray,
+                          grams: list[tuple[np.ndarray, np.ndarray]]) -> float | None:
     """An upper bound on max |ΦᵀMΦ − I| without the full Gram matrix, for pairs that come in
-    bands of consecutive eigenvalues (``blocks``: band sizes, ascending λ) and a diagonal M.
+    bands of consecutive eigenvalues (``bands``: band sizes, ascending λ) and a diagonal M,
+    from a :func:`column_pass` over those bands (``rho``, ``grams``).
 
-    The blocks of one band and of two neighbouring bands are computed (SYRK on windows of two
-    bands: n·k·4m flops for bands of m, against n·k² for the whole Gram matrix); every other
-    block is bounded by the exact identity, for r = Sφ − λMφ and S symmetric,
+    The blocks of one band and of two neighbouring bands are computed by the pass (n·k·2m
+    flops for bands of m, against n·k² for the whole Gram matrix); every other block is
+    bounded by the exact identity, for r = Sφ − λMφ and S symmetric,
 
         (λ_j − λ_i) φ_iᵀ M φ_j = φ_jᵀ r_i − φ_iᵀ r_j,
         so |φ_iᵀ M φ_j| ≤ (ρ_i ‖φ_j‖_M + ρ_j ‖φ_i‖_M) / |λ_j − λ_i|,  ρ = ‖M^{-½} r‖,
 
-    which is tiny between bands one band apart. The windows are computed in ``threads``
-    threads. Returns None when it cannot vouch for
+    which is tiny between bands one band apart. Returns None when it cannot vouch for
     :data:`ORTHONORMALITY_TOL` without re-orthonormalising (a computed block above
     :data:`REORTHONORMALISE`, or the bound above the tolerance): the caller then forms the
     whole Gram matrix.
     """
-    bounds = np.cumsum((0, *blocks))
-    if bounds[-1] != len(eigenvalues) or len(blocks) < 3:
+    bounds = np.cumsum((0, *bands))
+    if bounds[-1] != len(eigenvalues) or len(bands) < 3 or len(grams) != len(bands):
         return None
-    sq = np.sqrt(diagonal_of(mass))
-
-    def window(cols: slice) -> tuple[float, np.ndarray]:
-        gram = _scaled_gram(sq, phi[:, cols])
-        return float(np.abs(gram - np.eye(len(gram))).max()), np.sqrt(np.abs(np.diag(gram)))
-
-    windows = [slice(bounds[a], bounds[a + 2]) for a in range(len(blocks) - 1)]
     explicit, m_norm = 0.0, np.empty(len(eigenvalues))
-    blocks_of = thread_map(window, windows, threads)
-    for cols, (deviation, norms) in zip(windows, blocks_of, strict=True):
-        explicit = max(explicit, deviation)
-        m_norm[cols] = norms  # (in window order: a band's later window wins, as in serial)
+    for a, (own, cross) in enumerate(grams):
+        explicit = max(explicit, float(np.abs(own - np.eye(len(own))).max()),
+                       float(np.abs(cross).max(initial=0.0)))
+        m_norm[bounds[a]:bounds[a + 1]] = np.sqrt(np.abs(np.diag(own)))
     if explicit > REORTHONORMALISE:
         return None
     far = 0.0
-    for a in range(len(blocks)):
+    for a in range(len(bands)):
         band_a = slice(bounds[a], bounds[a + 1])
-        for b in range(a + 2, len(blocks)):
+        for b in range(a + 2, len(bands)):
             band_b = slice(bounds[b], bounds[b + 1])
             gap = float(eigenvalues[band_b].min() - eigenvalues[band_a].max())
             if gap <= 0:
@@ -148,8 +187,7 @@ def _scaled_gram(sqrt_mass: np.ndarray, phi: np.ndarray) -> np.ndarray:
     GEMM and symmetric by construction."""
     scaled = sqrt_mass[:, None] * phi
     # NumPy's matmul sees one operand the transpose of the other and calls SYRK (mirroring
-    # the triangle), and unlike SciPy's f2py BLAS wrappers it releases the GIL: the windows of
-    # banded_orthonormality run in parallel threads
+    # the triangle)
     return scaled.T @ scaled
 
 
@@ -159,9 +197,9 @@ def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
     """Sort, M-orthonormalise if needed, fix signs, check and wrap raw eigenpairs.
 
     ``overwrite``: the caller hands over ``eigenvectors`` (a solver's own array), so the sign
-    rule flips its columns in place instead of in an n × k copy. ``threads``: the residuals'
-    chunks and the orthonormality's windows run in that many threads (the results do not
-    depend on it).
+    rule flips its columns in place instead of in an n × k copy. ``threads``: the blocks of the
+    column pass (:func:`column_pass`) run in that many threads (the results do not depend on
+    it).
 
     ``info["orthonormality"]`` is max |ΦᵀMΦ − I| — measured on the whole Gram matrix, or, for
     pairs computed in bands (``blocks``, the ldlt engine's), an upper bound from the bands'
@@ -175,10 +213,12 @@ def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
     sorted_already = not np.any(order != np.arange(len(order)))
     if not sorted_already:  # (a copy of n × k only when needed)
         phi = phi[:, order]
-    relative, rho = _residuals(stiffness, mass, lam, phi, threads)
-    deviation = None
-    if blocks is not None and sorted_already and rho is not None:
-        deviation = banded_orthonormality(mass, lam, phi, blocks, rho, threads)
+    bands = (blocks if blocks is not None and sorted_already and len(blocks) >= 3
+             and sum(blocks) == len(lam) and diagonal_of(mass) is not None else None)
+    columns = column_pass(stiffness, mass, lam, phi, threads=threads, bands=bands)
+    relative, signs, deviation = columns.relative, columns.signs, None
+    if bands is not None and columns.rho is not None and columns.grams is not None:
+        deviation = banded_orthonormality(lam, bands, columns.rho, columns.grams)
     checked_by = "bands" if deviation is not None else "gram"
     if deviation is None:
         gram = mass_gram(mass, phi)
@@ -191,11 +231,12 @@ def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,
                                      "product (solver failure)") from None
             phi = scipy.linalg.solve_triangular(chol, phi.T, lower=True, check_finite=False).T
             deviation = float(np.abs(mass_gram(mass, phi) - np.eye(len(lam))).max())
-            relative = relative_residuals(stiffness, mass, lam, phi, threads)
+            redone = column_pass(stiffness, mass, lam, phi, threads=threads)
+            relative, signs = redone.relative, redone.signs
     if deviation > ORTHONORMALITY_TOL:
         raise NumericalError(f"eigenvectors are not M-orthonormal (max |ΦᵀMΦ − I| = "
                              f"{deviation:.1e}); the mass matrix may be ill-conditioned")
-    signs = np.where((s := largest_entry_signs(phi)) == 0, 1.0, s)
+    signs = np.where(signs == 0, 1.0, signs)
     if np.any(signs < 0):  # (norms and residuals do not change with signs)
         if overwrite or phi is not eigenvectors:  # our array, or one handed over
             phi *= signs

@@ -28,7 +28,13 @@ def largest_entry_signs(phi: np.ndarray) -> np.ndarray:
     the first such, as ``np.argmax(|φ|, axis=0)`` picks — or 0 for a zero column. From the
     column maxima and minima (reductions along the rows, no (n, k) temporary of |φ|); an exact
     tie |max| = |min| falls back to the argmax."""
-    high, low = phi.max(axis=0), phi.min(axis=0)
+    return signs_from_extremes(phi.max(axis=0), phi.min(axis=0), phi)
+
+
+def signs_from_extremes(high: np.ndarray, low: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """:func:`largest_entry_signs` from the column maxima and minima ``high``, ``low`` (k,)
+    already computed (a pass over Φ that has them); ``phi`` (n, k) is read only for exact
+    ties."""
     signs = np.where(high > -low, 1.0, np.where(high < -low, -1.0, 0.0))
     ties = np.flatnonzero((high == -low) & (high != 0))
     if ties.size:

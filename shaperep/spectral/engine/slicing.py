@@ -334,7 +334,7 @@ def _certify(factor: fx.Factor, lam: np.ndarray, all_lam: np.ndarray, all_rows: 
     def clear_of(sigma: float, near: np.ndarray) -> bool:
         if ctx.mass_diag is None:
             return False
-        # ρ by hand rather than through checks._residuals: the pencil stores M on S's
+        # ρ by hand rather than through checks.column_pass: the pencil stores M on S's
         # pattern, so only ctx.mass_diag says that it is diagonal
         rows = all_rows[order[near]]  # (p, n)
         r = ctx.stiffness @ rows.T - mass_times_rows(ctx, rows) * below_top[near]
