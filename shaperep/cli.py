@@ -238,6 +238,8 @@ def cmd_regression(args: argparse.Namespace) -> int:
 
 COMMANDS = {"methods": cmd_methods, "meshes": cmd_meshes, "info": cmd_info, "mse": cmd_mse,
             "basis": cmd_basis, "invariance": cmd_invariance, "regression": cmd_regression}
+#: the commands whose work imports SciPy (the others, and every --help, import no NumPy)
+SCIPY_COMMANDS = {"info", "mse", "basis", "invariance", "regression"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -287,6 +289,37 @@ def _with_context(args: argparse.Namespace, message: str) -> str:
     return f"{prefix}{message} [job: {job}]"
 
 
+#: NumPy submodules that SciPy's array-API layer (``scipy._lib.array_api_compat.numpy``, a
+#: ``from numpy import *`` at ``import scipy.sparse``) loads eagerly and the command never uses
+NUMPY_EXTRAS = ("f2py", "testing", "ma", "polynomial")
+
+
+def defer_numpy_extras() -> None:
+    """Make :data:`NUMPY_EXTRAS` lazy modules (the standard library's
+    :class:`importlib.util.LazyLoader`): each is executed on its first attribute access, so it
+    still works when used, but ``import scipy.sparse`` no longer executes them (≈ 100 ms of a
+    ``shaperep basis`` process, most of it compiling ``numpy.f2py``'s regular expressions;
+    docs/performance.md). Only the command's own process does this (:func:`entry`), never an
+    import of the package; a module already imported, or one NumPy does not have, is left
+    alone."""
+    import importlib.util
+
+    import numpy
+
+    for name in NUMPY_EXTRAS:
+        full = f"numpy.{name}"
+        if full in sys.modules:
+            continue
+        spec = importlib.util.find_spec(full)
+        if spec is None or spec.loader is None:
+            continue
+        spec.loader = importlib.util.LazyLoader(spec.loader)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[full] = module
+        setattr(numpy, name, module)  # (NumPy's __getattr__ would import it again)
+        spec.loader.exec_module(module)
+
+
 def entry() -> None:
     """The ``shaperep`` command: :func:`main`, then exit with its status.
 
@@ -294,9 +327,13 @@ def entry() -> None:
     (``gc.freeze``): the interpreter's last collection would otherwise walk all of NumPy's and
     SciPy's objects only to free them at exit (≈ 40 ms of a 1.2 s ``shaperep basis`` on the
     horse; docs/performance.md). Nothing is skipped: atexit handlers, flushes and module
-    teardown still run. In-process callers (the tests) call :func:`main`, which does not
-    freeze.
+    teardown still run. A command that imports SciPy first defers NumPy's unused submodules
+    (:func:`defer_numpy_extras`). In-process callers (the tests) call :func:`main`, which does
+    neither.
     """
+    argv = sys.argv[1:]
+    if argv and argv[0] in SCIPY_COMMANDS and not {"-h", "--help"} & set(argv):
+        defer_numpy_extras()
     code = main()
     gc.freeze()
     sys.exit(code)

@@ -14,7 +14,7 @@ import sys
 
 import pytest
 
-from shaperep import lazy, registry
+from shaperep import cli, lazy, registry
 
 HEAVY = ("numpy", "scipy", "igl", "robust_laplacian", "threadpoolctl", "matplotlib", "pandas",
          "snakemake")
@@ -102,3 +102,42 @@ def test_lazy_module_imports_at_first_attribute_access():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=60)
     assert out.stdout.split() == ["False", "a", "True", "True", "<lazy", "module"]
+
+
+DEFERRED = """
+import json, sys
+from shaperep import cli
+cli.defer_numpy_extras()
+import scipy.sparse, scipy.sparse.linalg, scipy.linalg
+untouched = [m for m in ("numpy.f2py.crackfortran", "numpy.testing._private.utils",
+                         "numpy.ma.core", "numpy.polynomial.polynomial") if m in sys.modules]
+import numpy
+numpy.testing.assert_allclose([1.0], [1.0 + 1e-12])
+from numpy.polynomial import Polynomial
+masked = numpy.ma.masked_array([1, 2], [0, 1])
+print(json.dumps({"untouched": untouched, "masked": int(masked.sum()),
+                  "poly": float(Polynomial([1, 2])(3.0)),
+                  "f2py": numpy.f2py.get_include().endswith("src")}))
+"""
+
+
+def test_the_commands_defer_numpys_unused_submodules_and_they_still_work():
+    """The command's process (cli.entry) makes numpy.f2py, numpy.testing, numpy.ma and
+    numpy.polynomial lazy: importing SciPy executes none of them, and each works when used."""
+    out = subprocess.run([sys.executable, "-c", DEFERRED], capture_output=True, text=True,
+                         check=True, timeout=120)
+    assert json.loads(out.stdout) == {"untouched": [], "masked": 1, "poly": 7.0, "f2py": True}
+
+
+def test_entry_defers_only_for_commands_that_import_scipy(monkeypatch):
+    calls = []
+    monkeypatch.setattr("shaperep.cli.defer_numpy_extras", lambda: calls.append(1))
+    monkeypatch.setattr("shaperep.cli.main", lambda: 0)
+    monkeypatch.setattr("gc.freeze", lambda: None)  # (not in the test process)
+    for argv, expected in ((["basis", "m.obj"], 1), (["methods"], 0), (["basis", "--help"], 0),
+                           ([], 0)):
+        calls.clear()
+        monkeypatch.setattr(sys, "argv", ["shaperep", *argv])
+        with pytest.raises(SystemExit):
+            cli.entry()
+        assert len(calls) == expected, argv
