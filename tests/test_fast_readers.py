@@ -21,7 +21,7 @@ from corpus import sphere
 
 from shaperep.geometry.readers import obj, off, ply
 from shaperep.geometry.readers.text import ParseError
-from shaperep.geometry.repairs import row_keys, vertex_fans
+from shaperep.geometry.repairs import edges_and_fans, row_keys, vertex_fans
 
 FAST = {obj: "_fast", off: "_fast", ply: "_ascii_fast"}
 
@@ -114,6 +114,8 @@ def test_fast_path_equals_line_by_line_on_damaged_files(fmt, monkeypatch):
 
 
 def test_vertex_fans_is_libigls_vertex_manifold_check():
+    """Fans match libigl's is_vertex_manifold; the edge counts of the same sort match
+    np.unique over the sorted edge rows."""
     igl = pytest.importorskip("igl")
     v, f = sphere(2)
     tip = len(v)  # a bow-tie: a second cone glued to vertex 0 only
@@ -125,6 +127,11 @@ def test_vertex_fans_is_libigls_vertex_manifold_check():
     for faces in cases:
         n = int(faces.max()) + 1
         fans = vertex_fans(faces, n)
+        edge_faces, same_fans = edges_and_fans(faces, n)
+        edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]),
+                        axis=1)
+        assert np.array_equal(edge_faces, np.unique(edges, axis=0, return_counts=True)[1])
+        assert np.array_equal(same_fans, fans)
         used = np.bincount(faces.ravel(), minlength=n) > 0
         assert np.array_equal((fans <= 1)[used], igl.is_vertex_manifold(faces).astype(bool)[used])
         assert (fans[used] >= 1).all() and (fans[~used] == 0).all()

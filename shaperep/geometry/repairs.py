@@ -20,16 +20,6 @@ def drop_unreferenced(vertices: np.ndarray, faces: np.ndarray):
     return vertices[used], new_index[faces], int((~used).sum())
 
 
-def undirected_edges(faces: np.ndarray) -> np.ndarray:
-    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    return np.sort(edges, axis=1)
-
-
-def edge_face_counts(faces: np.ndarray) -> np.ndarray:
-    """How many faces share each undirected edge, edges in lexicographic order."""
-    return np.unique(row_keys(undirected_edges(faces)), return_counts=True)[1]
-
-
 def row_keys(rows: np.ndarray) -> np.ndarray:
     """One int64 per row of non-negative integers (r, c), ordered as the rows
     lexicographically — a 1-D sort instead of ``np.unique(rows, axis=0)``'s row sort; rows
@@ -48,6 +38,13 @@ def vertex_fans(faces: np.ndarray, n: int) -> np.ndarray:
     """(n,) how many fans (groups of incident faces connected through shared edges) meet at
     each vertex: 1 at a manifold vertex, ≥ 2 at a bow-tie, 0 if unreferenced — libigl's
     ``is_vertex_manifold`` (= fans ≤ 1) as one connected-components pass over the corners."""
+    return edges_and_fans(faces, n)[1]
+
+
+def edges_and_fans(faces: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """One sort of the faces' edges for both manifold checks: how many faces share each
+    undirected edge ((e,), edges in lexicographic order) and
+    :func:`vertex_fans` (n,)."""
     m = faces.shape[0]
     corner = np.arange(3 * m).reshape(m, 3)  # corner (f, i) is node 3 f + i
     a, b = np.array([0, 1, 2]), np.array([1, 2, 0])
@@ -56,18 +53,18 @@ def vertex_fans(faces: np.ndarray, n: int) -> np.ndarray:
     at_lo = np.where(faces[:, a] == lo, corner[:, a], corner[:, b]).ravel()
     at_hi = np.where(faces[:, a] == lo, corner[:, b], corner[:, a]).ravel()
     order = np.argsort(keys, kind="stable")
-    same = np.flatnonzero(keys[order[1:]] == keys[order[:-1]])  # an edge and its next face
+    repeat = keys[order[1:]] == keys[order[:-1]]
+    same = np.flatnonzero(repeat)  # an edge and its next face
+    starts = np.flatnonzero(np.concatenate([[True], ~repeat])) if keys.size else same
+    edge_faces = np.diff(np.append(starts, keys.size))
     first, second = order[same], order[same + 1]
     rows = np.concatenate([at_lo[first], at_hi[first]])
     cols = np.concatenate([at_lo[second], at_hi[second]])
     graph = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(3 * m, 3 * m))
-    _, label = csgraph.connected_components(graph, directed=False)
-    pairs = np.column_stack([faces.ravel(), label])  # (vertex, fan) of every corner
-    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
-    pairs = pairs[order]
-    new = np.ones(len(pairs), dtype=bool)
-    new[1:] = (pairs[1:] != pairs[:-1]).any(axis=1)
-    return np.bincount(pairs[new, 0], minlength=n)
+    n_fans, label = csgraph.connected_components(graph, directed=False)
+    # the distinct (vertex, fan) pairs of the corners, as one int64 key each
+    pairs = np.unique(faces.ravel().astype(np.int64) * max(int(n_fans), 1) + label)
+    return edge_faces, np.bincount(pairs // max(int(n_fans), 1), minlength=n)
 
 
 def face_components(faces: np.ndarray) -> tuple[int, np.ndarray]:

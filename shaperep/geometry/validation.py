@@ -32,10 +32,9 @@ from shaperep.errors import MeshError
 from shaperep.geometry.arrays import check_arrays
 from shaperep.geometry.repairs import (
     drop_unreferenced,
-    edge_face_counts,
+    edges_and_fans,
     face_components,
     row_keys,
-    vertex_fans,
 )
 
 igl = lazy.module("igl")
@@ -118,13 +117,13 @@ def validate(
             "Laplacian would be too ill-conditioned to solve; remesh or collapse them first"
         )
 
-    edge_faces = edge_face_counts(faces)
+    edge_faces, fans = edges_and_fans(faces, len(vertices))
     if (edge_faces > 2).any():
         raise MeshError(
             f"{label}: {int((edge_faces > 2).sum())} non-manifold edges "
             "(shared by more than two faces)"
         )
-    bowties = int((vertex_fans(faces, len(vertices)) > 1).sum())  # igl.is_vertex_manifold
+    bowties = int((fans > 1).sum())  # igl.is_vertex_manifold
     if bowties:
         raise MeshError(f"{label}: {bowties} non-manifold vertices (bow-tie configurations)")
 
@@ -141,21 +140,32 @@ def validate(
         vertices, faces, dropped = drop_unreferenced(vertices, faces)
         notes.append(f"kept the largest of {n_comp} components ({dropped} vertices dropped)")
 
-    oriented, _ = igl.bfs_orient(faces)
-    flipped = int((np.asarray(oriented) != faces).any(axis=1).sum())
-    if flipped:
-        # bfs_orient makes each component consistent with its first face; report the minority.
-        flipped = min(flipped, faces.shape[0] - flipped)
-        faces = np.asarray(oriented, dtype=np.int64)
-        notes.append(f"re-oriented {flipped} faces to a consistent orientation")
-    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    keys = np.sort(row_keys(directed))
-    if (keys[1:] == keys[:-1]).any():  # a directed edge twice
-        raise MeshError(
-            f"{label}: not orientable (a Möbius-like strip: no consistent choice of face "
-            "orientation exists), so no consistent normals or curvature signs"
-        )
+    # every edge is in at most two faces (above), so the orientation is consistent exactly
+    # when no directed edge occurs twice; only then is libigl's BFS (25 ms on the centaur)
+    # needed, to re-orient, and the check repeated on its answer
+    if _directed_edge_twice(faces):
+        oriented, _ = igl.bfs_orient(faces)
+        flipped = int((np.asarray(oriented) != faces).any(axis=1).sum())
+        if flipped:
+            # bfs_orient makes each component consistent with its first face; report the
+            # minority
+            flipped = min(flipped, faces.shape[0] - flipped)
+            faces = np.asarray(oriented, dtype=np.int64)
+            notes.append(f"re-oriented {flipped} faces to a consistent orientation")
+        if _directed_edge_twice(faces):
+            raise MeshError(
+                f"{label}: not orientable (a Möbius-like strip: no consistent choice of face "
+                "orientation exists), so no consistent normals or curvature signs"
+            )
 
     for note in notes:
         warnings.warn(f"{label}: {note}", MeshWarning, stacklevel=3)
     return vertices, faces, tuple(notes)
+
+
+def _directed_edge_twice(faces: np.ndarray) -> bool:
+    """True when some directed edge (a → b) belongs to two faces: two neighbours disagree on
+    the orientation (or a face is doubled, refused earlier)."""
+    directed = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    keys = np.sort(row_keys(directed))
+    return bool((keys[1:] == keys[:-1]).any())
