@@ -128,6 +128,21 @@ def test_times_mass_of_a_diagonal_mass_equals_the_sparse_product_bitwise():
     np.testing.assert_array_equal(checks.times_mass(full, x), full @ x)
 
 
+def test_diagonal_of_reads_a_csr_diagonal_and_refuses_anything_else():
+    """The CSR fast path and the general one agree: a diagonal in CSR, COO or with an
+    explicit zero is read; one entry per row off the diagonal, or a row with two, is not."""
+    from shaperep.spectral.basis import diagonal_of
+
+    d = np.array([1.0, 0.0, 3.0])
+    for matrix in (sp.diags(d).tocsr(), sp.coo_matrix(np.diag(d)),
+                   sp.csr_matrix((d, np.arange(3), np.arange(4)), shape=(3, 3))):
+        np.testing.assert_array_equal(diagonal_of(matrix), d)
+    permutation = sp.csr_matrix((np.ones(3), [1, 0, 2], np.arange(4)), shape=(3, 3))
+    assert diagonal_of(permutation) is None
+    two_in_a_row = sp.csr_matrix(np.array([[1.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 2.0]]))
+    assert two_in_a_row.nnz == 3 and diagonal_of(two_in_a_row) is None
+
+
 @pytest.mark.parametrize("method", [n for n in registry.names() if not registry.get(n).fitted])
 @pytest.mark.parametrize("spec", ["procedural:bumpy-sphere:2", "procedural:bumpy-sphere:3"])
 def test_k1_is_the_mass_weighted_centroid_and_k2_is_answered(spec, method):

@@ -130,7 +130,7 @@ def banded_orthonormality(eigenvalues, bands: tuple[int, ...], rho: np.ndarray,
     bands of consecutive eigenvalues (``bands``: band sizes, ascending λ) and a diagonal M,
     from a :func:`column_pass` over those bands (``rho``, ``grams``).
 
-    The blocks of one band and of two neighbouring bands are computed by the pass (n·k·2m
+    The blocks of one band and of two neighbouring bands are computed by the pass (n·k·4m
     flops for bands of m, against n·k² for the whole Gram matrix); every other block is
     bounded by the exact identity, for r = Sφ − λMφ and S symmetric,
 
