@@ -61,6 +61,25 @@ def test_products_in_the_span_are_dropped():
     assert {(a, b) for a in (1, 2, 3) for b in (1, 2, 3) if a <= b} <= dropped
 
 
+def test_a_pass_for_k_is_the_full_pass_cut_at_k_or_none_when_k_is_too_many():
+    """With k given, Gram–Schmidt stops at k kept functions, or gives up (None) once more
+    generators were dropped than k leaves room for: at k = the survivors' count it is the
+    full pass's first k functions bit for bit, one more is None; it works in blocks smaller
+    than the generators too (M q of a block's kept functions kept as rows)."""
+    mesh = Mesh(*icosphere(3))
+    s, m = cotan_stiffness(mesh), mass_matrix(mesh, "voronoi")
+    phi = solve_eigenbasis(s, m, 9, "dense").eigenvectors
+    for block in (64, 7):
+        full = orthogonalize(phi, m, None, block=block)
+        survivors = len(full.indices)  # 25 of 45 (the test above)
+        for k in (10, survivors):
+            cut = orthogonalize(phi, m, k, block=block)
+            assert cut is not None and cut.indices == full.indices[:k]
+            np.testing.assert_array_equal(cut.functions, full.functions[:, :k])
+        assert orthogonalize(phi, m, survivors + 1, block=block) is None
+    assert np.abs(full.functions.T @ (m @ full.functions) - np.eye(survivors)).max() < 1e-12
+
+
 def test_method_fits_k_functions_with_the_smallest_K(bumpy):
     mesh = bumpy[0]
     basis = shaperep.build_basis(mesh, "ofp", 30)

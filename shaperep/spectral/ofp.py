@@ -73,7 +73,9 @@ def orthogonalize(phi: np.ndarray, mass: sp.spmatrix, k: int | None,
     Gram–Schmidt by blocks of ``block`` generators: a block is first made M-orthogonal to the
     kept functions (twice, as matrix products), then its generators are taken one at a time
     (twice again, against the kept ones of the block). A generator is dropped when the
-    M-norm of its remainder is below ``threshold`` times its own.
+    M-norm of its remainder is below ``threshold`` times its own. With k given, the pass stops
+    (None) as soon as more generators were dropped than k leaves room for: the answer is None
+    either way, and the search for K (:func:`ofp_basis`) tries many K that fail.
     """
     n, columns = phi.shape
     weights = mass.diagonal() if _is_diagonal(mass) else None
@@ -96,17 +98,21 @@ def orthogonalize(phi: np.ndarray, mass: sp.spmatrix, k: int | None,
         for _ in range(2):  # against the kept functions of the earlier blocks
             if m0:
                 g -= q[:, :m0] @ (q[:, :m0].T @ m_times(g))
+        mq = np.empty((len(chunk), n))  # row j: M q of this block's j-th kept function
         for c, index in enumerate(chunk):
             m = len(kept)
             r = g[:, c]
             for _ in range(2):  # against the kept functions of this block
                 if m > m0:
-                    r = r - q[:, m0:m] @ (m_times(q[:, m0:m]).T @ r)
+                    r = r - q[:, m0:m] @ (mq[:m - m0] @ r)
             norm = float(np.sqrt(r @ m_times(r[:, None])[:, 0])) if norms0[c] > 0 else 0.0
             if norm < threshold:
                 dropped += 1
+                if k is not None and dropped > len(indices) - wanted:
+                    return None  # the generators left cannot make up k any more
                 continue
             q[:, m] = r / norm
+            mq[m - m0] = m_times(q[:, m:m + 1])[:, 0]
             kept.append(index)
             if len(kept) == q.shape[1]:
                 return OFPBasis(q, kept, dropped)
