@@ -51,11 +51,15 @@ def test_products_in_the_span_are_dropped():
     """On the round sphere, products of spherical harmonics of degrees ≤ 2 span exactly the
     harmonics of degree ≤ 4: with K = 8 (degrees 1 and 2) the 45 generators leave
     (4 + 1)² = 25 functions, and the 6 products of degree-1 functions (in span{1, Y_2}) are
-    among the 20 dropped."""
+    among the 20 dropped. On this icosphere the discrete products in that span leave
+    remainders up to ≈ 3e-2 (which ones, with the rotation LAPACK picks inside the 3- and
+    5-fold eigenvalues, depends on the BLAS kernel: 26 survive the authors' 1e-2 under
+    OpenBLAS's Sandybridge kernel, 25 under Haswell and Zen), the 25 others keep more than
+    0.3: the threshold here is 0.1, between the two."""
     mesh = Mesh(*icosphere(3))
     s, m = cotan_stiffness(mesh), mass_matrix(mesh, "voronoi")
     phi = solve_eigenbasis(s, m, 9, "dense").eigenvectors
-    basis = orthogonalize(phi, m, None)
+    basis = orthogonalize(phi, m, None, threshold=0.1)
     assert len(basis.indices) == 25 and basis.dropped == 20
     dropped = set(generator_indices(8)) - set(basis.indices)
     assert {(a, b) for a in (1, 2, 3) for b in (1, 2, 3) if a <= b} <= dropped
@@ -71,7 +75,7 @@ def test_a_pass_for_k_is_the_full_pass_cut_at_k_or_none_when_k_is_too_many():
     phi = solve_eigenbasis(s, m, 9, "dense").eigenvectors
     for block in (64, 7):
         full = orthogonalize(phi, m, None, block=block)
-        survivors = len(full.indices)  # 25 of 45 (the test above)
+        survivors = len(full.indices)  # of 45 (25 or 26 by BLAS kernel: the test above)
         for k in (10, survivors):
             cut = orthogonalize(phi, m, k, block=block)
             assert cut is not None and cut.indices == full.indices[:k]
