@@ -8,7 +8,8 @@ import pytest
 import scipy.sparse as sp
 
 from shaperep import registry
-from shaperep.spectral.alpha import ANCHORS, MAX_REFINE, search_alpha
+from shaperep.harness.regression import SEARCHED_ERROR_RTOL
+from shaperep.spectral.alpha import ANCHORS, DEFAULT_XTOL, MAX_REFINE, search_alpha
 from shaperep.spectral.eigen import solve_eigenbasis
 from shaperep.spectral.projection import Projector
 from shaperep.spectral.reduced import ReducedModel
@@ -162,8 +163,12 @@ def test_default_budget_is_the_five_anchor_search(sphere3):
     assert [a for a, stage in exact if stage == "grid"] == list(ANCHORS)
     assert [stage for _, stage in exact] == ["grid"] * 5 + ["refine"]
     assert found.n_approx == 21
-    assert found.alpha == pytest.approx(0.47457753214, abs=1e-6)
-    assert found.mse == pytest.approx(0.003863526535, rel=1e-6)
+    # α* is a Brent iterate on the reduced model's curve: the BLAS kernel's round-off moves it
+    # within the search's resolution (OPENBLAS_CORETYPE=Sandybridge: 0.474594 and an error
+    # 9.7e-7 higher than under Haswell and Zen, bit-identical to each other), so the recorded
+    # values hold to the search's xtol/2 and the golden policy's error tolerance there
+    assert found.alpha == pytest.approx(0.47457753214, abs=DEFAULT_XTOL / 2)
+    assert found.mse == pytest.approx(0.003863526535, rel=SEARCHED_ERROR_RTOL)
 
 
 def test_reduced_budget_three_anchors_one_refine(sphere3):
