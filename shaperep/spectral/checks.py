@@ -95,9 +95,7 @@ def column_pass(stiffness, mass, eigenvalues, eigenvectors, *, threads: int = 1,
         phi = eigenvectors[:, cols]
         s_phi = stiffness @ phi
         s_sq = np.einsum("ij,ij->j", s_phi, s_phi)
-        # Mφ (a diagonal M as a row scaling, as times_mass), then r = Sφ − λMφ, then r² in
-        # place: one temporary
-        r = diag[:, None] * phi if diag is not None else mass @ phi
+        r = times_mass(mass, phi)  # Mφ, then r = Sφ − λMφ, then r² in place: one temporary
         grams = None
         if bands is not None:  # (MΦ_b)ᵀ[Φ_b Φ_{b+1}]: both blocks in one GEMM
             both = r.T @ eigenvectors[:, edges[b]:edges[min(b + 2, len(sizes))]]

@@ -22,6 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from shaperep.errors import ShapeRepError
+from shaperep.spectral.basis import diagonal_of
 
 #: the authors' threshold for dropping a near-dependent product (``OrthoThresh``)
 THRESHOLD = 1e-2
@@ -78,7 +79,7 @@ def orthogonalize(phi: np.ndarray, mass: sp.spmatrix, k: int | None,
     either way, and the search for K (:func:`ofp_basis`) tries many K that fail.
     """
     n, columns = phi.shape
-    weights = mass.diagonal() if _is_diagonal(mass) else None
+    weights = diagonal_of(mass)
 
     def m_times(x: np.ndarray) -> np.ndarray:
         return weights[:, None] * x if weights is not None else np.asarray(mass @ x)
@@ -133,7 +134,3 @@ def ofp_basis(phi_of: Callable[[int], np.ndarray], mass: sp.spmatrix, k: int, n:
             return found, K
         K += 1
 
-
-def _is_diagonal(matrix: sp.spmatrix) -> bool:
-    coo = sp.coo_matrix(matrix)
-    return bool(np.all(coo.row == coo.col))
