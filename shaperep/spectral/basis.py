@@ -33,6 +33,16 @@ def diagonal_of(matrix: sp.spmatrix) -> np.ndarray | None:
     return coo.diagonal() if np.all(coo.row == coo.col) else None
 
 
+def scaled_gram(sqrt_weights: np.ndarray, columns: np.ndarray) -> np.ndarray:
+    """ΦᵀDΦ = (D^½Φ)ᵀ(D^½Φ) (k, k) for ``sqrt_weights`` = √diag(D) (n,) and Φ (n, k).
+
+    One SYRK (NumPy's matmul sees one operand the transpose of the other and mirrors the
+    triangle): half the flops of the GEMM Φᵀ(DΦ), and symmetric by construction.
+    """
+    scaled = sqrt_weights[:, None] * columns
+    return scaled.T @ scaled
+
+
 @dataclass(frozen=True, eq=False)
 class Eigenbasis:
     """The first k eigenpairs of S φ = λ M φ.

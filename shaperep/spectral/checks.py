@@ -13,7 +13,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from shaperep.errors import NumericalError
-from shaperep.spectral.basis import Eigenbasis, diagonal_of
+from shaperep.spectral.basis import Eigenbasis, diagonal_of, scaled_gram
 from shaperep.spectral.engine.certificate import spectrum_scale
 from shaperep.spectral.engine.reference import signs_from_extremes
 from shaperep.spectral.threads import thread_map
@@ -172,21 +172,12 @@ def null_pairs(stiffness, mass, eigenvalues) -> np.ndarray:
 
 
 def mass_gram(mass, phi: np.ndarray) -> np.ndarray:
-    """ΦᵀMΦ (k, k): for a diagonal M by SYRK on D^½Φ (:func:`_scaled_gram`), else the sparse
-    product."""
+    """ΦᵀMΦ (k, k): for a diagonal M by SYRK on D^½Φ
+    (:func:`~shaperep.spectral.basis.scaled_gram`), else the sparse product."""
     diag = diagonal_of(mass)
     if diag is None:
         return phi.T @ (mass @ phi)
-    return _scaled_gram(np.sqrt(diag), phi)
-
-
-def _scaled_gram(sqrt_mass: np.ndarray, phi: np.ndarray) -> np.ndarray:
-    """(D^½Φ)ᵀ(D^½Φ) (k, k) for ``sqrt_mass`` = √diag(M) (n,): SYRK, half the flops of the
-    GEMM and symmetric by construction."""
-    scaled = sqrt_mass[:, None] * phi
-    # NumPy's matmul sees one operand the transpose of the other and calls SYRK (mirroring
-    # the triangle)
-    return scaled.T @ scaled
+    return scaled_gram(np.sqrt(diag), phi)
 
 
 def finalise(stiffness, mass, eigenvalues, eigenvectors, solver: str,

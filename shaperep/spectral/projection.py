@@ -31,7 +31,7 @@ import numpy as np
 from shaperep.errors import ShapeRepError
 from shaperep.geometry.mesh import Mesh
 from shaperep.geometry.operators import voronoi_areas
-from shaperep.spectral.basis import Eigenbasis
+from shaperep.spectral.basis import Eigenbasis, scaled_gram
 
 PROJECTIONS = ("metric", "area-optimal", "unit-columns")
 EXACT_FLOOR = 1e-20
@@ -134,9 +134,9 @@ class Projector:
             self._coeffs = self._phi.T @ x
         else:
             self._phi = phi
-            weighted = phi * self.areas[:, None]
-            self._gram = phi.T @ weighted
-            self._rhs = weighted.T @ x
+            root = np.sqrt(self.areas)
+            self._gram = scaled_gram(root, phi)  # ΦᵀAΦ by one SYRK
+            self._rhs = phi.T @ (self.areas[:, None] * x)
 
     def coefficients(self, k: int) -> np.ndarray:
         """Coefficients (k, 3) of the k-term reconstruction."""
