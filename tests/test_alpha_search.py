@@ -150,9 +150,9 @@ def test_reduced_gram_by_syrk_equals_the_dense_product(sphere4):
 
 
 def test_default_budget_is_the_five_anchor_search(sphere3):
-    """The defaults (anchors 5, refines 3) are the search as it was before the knobs: on the
-    642-vertex sphere at k = 30 the exact solves, α* and its error recorded from the search
-    before the knobs existed (17 Dec 2026), and the same samples with the knobs spelt out."""
+    """The defaults (anchors 5, refines 5): on the 642-vertex sphere at k = 30 the exact solves,
+    α* and its error recorded from the search with the pattern-search refine stage (18 Dec
+    2026), and the same samples with the knobs spelt out."""
     build = _build(sphere3)
     found = search_alpha(sphere3, build, 30, projection="metric", measure="area",
                          solve=CountingSolve())
@@ -161,14 +161,63 @@ def test_default_budget_is_the_five_anchor_search(sphere3):
     assert found.engine == "subspace" and found.samples == spelt.samples
     exact = [(s.alpha, s.stage) for s in found.samples if s.stage != "approx"]
     assert [a for a, stage in exact if stage == "grid"] == list(ANCHORS)
-    assert [stage for _, stage in exact] == ["grid"] * 5 + ["refine"]
-    assert found.n_approx == 21
-    # α* is a Brent iterate on the reduced model's curve: the BLAS kernel's round-off moves it
-    # within the search's resolution (OPENBLAS_CORETYPE=Sandybridge: 0.474594 and an error
-    # 9.7e-7 higher than under Haswell and Zen, bit-identical to each other), so the recorded
-    # values hold to the search's xtol/2 and the golden policy's error tolerance there
-    assert found.alpha == pytest.approx(0.47457753214, abs=DEFAULT_XTOL / 2)
-    assert found.mse == pytest.approx(0.003863526535, rel=SEARCHED_ERROR_RTOL)
+    # the approximate minimiser, the neighbour below (better), the next one below (worse)
+    assert [stage for _, stage in exact] == ["grid"] * 5 + ["refine"] * 3
+    assert found.n_approx == 13  # 8 on the bracket's grid, 5 by Brent
+    # α* is one lattice step from a Brent iterate on the reduced model's curve: the BLAS
+    # kernel's round-off moves that iterate within the search's resolution
+    # (OPENBLAS_CORETYPE=Sandybridge moved it by 1.6e-5 before the pattern search), so the
+    # recorded values hold to the search's xtol/2 and the golden policy's error tolerance there
+    assert found.alpha == pytest.approx(0.472077564912, abs=DEFAULT_XTOL / 2)
+    assert found.mse == pytest.approx(0.003863166528, rel=SEARCHED_ERROR_RTOL)
+
+
+def test_refine_stage_ends_on_a_discrete_local_minimum(sphere3):
+    """The refine stage's solves lie on the lattice α₁ + j·xtol/2 (α₁ its first solve), and α*
+    has both lattice neighbours solved exactly, neither lower: a local minimum of the exact
+    curve at that spacing (the budget was not reached)."""
+    build = _build(sphere3)
+    found = search_alpha(sphere3, build, 30, projection="metric", measure="area",
+                         solve=CountingSolve())
+    refine = [s for s in found.samples if s.stage == "refine"]
+    assert len(refine) < MAX_REFINE
+    step = DEFAULT_XTOL / 2
+    offsets = [(s.alpha - refine[0].alpha) / step for s in refine]
+    np.testing.assert_allclose(offsets, np.round(offsets), atol=1e-8)
+    exact = {round(s.alpha, 9): s.mse for s in found.samples if s.stage != "approx"}
+    for neighbour in (found.alpha - step, found.alpha + step):
+        assert exact[round(neighbour, 9)] >= found.mse
+
+
+def test_bracket_takes_the_side_of_the_lower_neighbour(sphere3):
+    """equi-affine on the 642-vertex sphere at k = 30: the best anchor is ¼, its lower
+    neighbour 0, and that interval's approximate samples dip below the anchor, so the other
+    interval [¼, ½] gets no subspace and no samples. It held no better α: the exact errors on
+    its grid are all above α*'s. (interpolated at k = 30, whose first interval has no such dip,
+    takes both: 8 grid samples in test_default_budget_is_the_five_anchor_search.)"""
+    k, build = 30, _build(sphere3, "equi-affine")
+    found = search_alpha(sphere3, build, k, projection="metric", measure="area",
+                         solve=CountingSolve())
+    grid = {s.alpha: s.mse for s in found.samples if s.stage == "grid"}
+    assert min(grid, key=grid.get) == 0.25 and grid[0.0] < grid[0.5]
+    bracket = [s for s in found.samples if s.stage == "approx"][:4]
+    assert [s.alpha for s in bracket] == pytest.approx([0.05, 0.1, 0.15, 0.2])
+    assert min(s.mse for s in bracket) < grid[0.25]
+    assert all(s.alpha < 0.25 for s in found.samples if s.stage == "approx")
+    skipped = [Projector(sphere3, solve_eigenbasis(*build(a), k)).error(k, "area")
+               for a in (0.3, 0.35, 0.4, 0.45)]
+    assert min(skipped) > found.mse
+
+
+def test_refines_bound_the_refine_stage(sphere3):
+    """refines = 2: the approximate minimiser and one neighbour, however the curve goes on."""
+    build = _build(sphere3)
+    solve = CountingSolve()
+    found = search_alpha(sphere3, build, 30, projection="metric", measure="area", solve=solve,
+                         refines=2)
+    assert solve.calls == len(ANCHORS) + 2
+    assert [s.stage for s in found.samples if s.stage != "approx"][-2:] == ["refine"] * 2
+    assert found.mse == min(s.mse for s in found.samples if s.stage != "approx")
 
 
 def test_reduced_budget_three_anchors_one_refine(sphere3):

@@ -8,18 +8,24 @@ again). α* is always the best *exactly evaluated* α.
 Two engines, chosen by problem size (:func:`worth_subspace`):
 
 ``subspace`` (meshes above the dense limit with n > 4k; at most ``anchors`` + ``refines`` =
-5 + :data:`MAX_REFINE` = 8 exact solves by default):
+5 + :data:`MAX_REFINE` = 10 exact solves by default, 8 in the usual case):
 
 1. exact solves at ``anchors`` equispaced α in [0, 1] (default :data:`ANCHORS` = {0, ¼, ½, ¾,
    1}; stage ``grid``): an exact bracket;
 2. approximate samples (stage ``approx``, :class:`~shaperep.spectral.reduced.ReducedModel`:
-   Rayleigh–Ritz in the span of the two exact bases around each α) on an 11-point grid inside
+   Rayleigh–Ritz in the span of the two exact bases around each α) on an 11-point grid across
    the bracket, then Brent on that approximation — only there: an approximate sample costs a
    SYRK of n·p² (p ≈ 2.2k) and its subspace a QR, which outside the bracket would only draw
-   the curve the exact anchors already show;
-3. an exact solve at the approximate minimiser (stage ``refine``), a local approximate curve
-   on ±:data:`LOCAL` around it, and a move to its minimiser while that moves by more than
-   xtol/2 (at most ``refines`` = :data:`MAX_REFINE` times).
+   the curve the exact anchors already show. The bracket's two anchor intervals are taken one
+   at a time (:meth:`_SubspaceSearch.approximate_bracket`): the one towards the lower
+   neighbouring anchor first, the other only if the first has no sample below the best
+   anchor;
+3. a pattern search on the exact curve (stage ``refine``, :meth:`_SubspaceSearch.refine`):
+   an exact solve at the approximate minimiser, then at its neighbours ± xtol/2, and on
+   downhill while the exact error falls (at most ``refines`` = :data:`MAX_REFINE` solves).
+   Exact solves, not a new approximate curve around each: a new subspace (a QR of n × 2.2k
+   and its projections) and the samples on it cost the centaur at k = 500 about three exact
+   solves per side (docs/performance.md, "The α search's refine stage").
 
 The two budgets are the config's ``alpha_search.anchors`` and ``alpha_search.refines``: fewer
 anchors widen the bracket the approximate curve is drawn in (its subspace then spans bases
@@ -61,9 +67,7 @@ DEFAULT_XTOL = 5e-3
 EXACT_GRID = 6
 ANCHORS = (0.0, 0.25, 0.5, 0.75, 1.0)
 BRACKET_GRID = 11
-LOCAL = 0.02
-LOCAL_STEP = 0.005
-MAX_REFINE = 3
+MAX_REFINE = 5
 
 
 @dataclass(frozen=True)
@@ -257,29 +261,85 @@ class _SubspaceSearch:
         for a in anchors:
             self.solve_exact(a, "grid")
         best = min(anchors, key=lambda a: self.exact[a][1])
-        i = anchors.index(best)
-        low, high = anchors[max(i - 1, 0)], anchors[min(i + 1, len(anchors) - 1)]
-        # 2. the curve approximately inside the bracket (where it places the next solves;
-        #    outside it the exact anchors draw the curve), then Brent on the approximation
-        grid = np.linspace(low, high, BRACKET_GRID)
-        values = [self.evaluate_approx(a) for a in grid]
+        # 2. the curve approximately beside the best anchor (where it places the next solves;
+        #    elsewhere the exact anchors draw the curve), then Brent on the approximation
+        points = self.approximate_bracket(best)
+        grid = sorted(points)
+        values = [points[a] for a in grid]
         j = int(np.argmin(values))
         found = minimize_scalar(self.evaluate_approx,
                                 bounds=(grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]),
                                 method="bounded", options={"xatol": self.xtol / 2})
         alpha = min([(float(found.fun), float(found.x)), (values[j], float(grid[j]))])[1]
-        # 3. exact solves at the approximate minimiser, re-approximated around each new exact
-        #    basis, until the minimiser stops moving
-        for _ in range(self.refines):
-            self.solve_exact(alpha, "refine")
-            centre = round(float(alpha), 12)
-            local = centre + np.arange(-LOCAL, LOCAL + 1e-12, LOCAL_STEP)
-            local = local[(local >= 0.0) & (local <= 1.0)]
-            values = [self.evaluate_approx(a) for a in local]
-            new = round(float(local[int(np.argmin(values))]), 12)
-            if abs(new - centre) <= self.xtol / 2 or new in self.exact:
-                break
-            alpha = new
+        # 3. a pattern search on the exact curve from the approximate minimiser
+        self.refine(alpha)
         winner, (basis, mse) = min(self.exact.items(), key=lambda item: item[1][1])
         return AlphaSearchResult(winner, mse, tuple(self.samples), "subspace",
                                  basis.prefix(self.k))
+
+    def approximate_bracket(self, best: float) -> dict[float, float]:
+        """Stage ``approx`` on the grid of :data:`BRACKET_GRID` points across the anchor
+        intervals either side of the best anchor, ``{α: error}``: first the interval towards
+        the lower neighbouring anchor (where the parabola through the three exact samples
+        has its vertex), then the other one only if none of the first's samples is below the
+        best anchor's error. Each interval is a subspace of its own (a QR of n × 2.2k and its
+        projections), so a second one the minimum is not in costs the centaur at k = 500
+        as much as three exact solves."""
+        i = self.anchors.index(best)
+        sides = [(self.anchors[j], self.anchors[j + 1]) for j in (i - 1, i)
+                 if 0 <= j < len(self.anchors) - 1]
+        if len(sides) == 2 and self.exact[sides[1][1]][1] < self.exact[sides[0][0]][1]:
+            sides.reverse()
+        per_side = BRACKET_GRID if len(sides) == 1 else (BRACKET_GRID + 1) // 2
+        points = {best: self.exact[best][1]}
+        for side in sides:
+            for a in np.linspace(*side, per_side):
+                points[round(float(a), 12)] = self.evaluate_approx(a)
+            if min(points, key=points.get) != best:
+                break
+        return points
+
+    def refine(self, start: float) -> None:
+        """Stage ``refine``: exact solves on the lattice ``start`` + j·h, h = xtol/2, at most
+        ``refines`` of them (α already solved exactly, an anchor, cost nothing). The start;
+        its neighbour on the side whose nearest approximate sample is lower
+        (:meth:`probe_order`), and the other neighbour only if that one is not lower; then on
+        in the lower neighbour's direction while the exact error falls. Unless the budget ran
+        out, α* is a discrete local minimum of the exact curve at spacing h."""
+        step, budget = self.xtol / 2, self.refines
+
+        def exact_at(alpha: float) -> float | None:
+            """The exact error at α, or None outside [0, 1] or past the budget."""
+            nonlocal budget
+            alpha = round(float(alpha), 12)
+            if not 0.0 <= alpha <= 1.0:
+                return None
+            if alpha not in self.exact:
+                if budget == 0:
+                    return None
+                budget -= 1
+            return self.solve_exact(alpha, "refine")
+
+        centre = round(float(start), 12)
+        error = exact_at(centre)
+        for direction in self.probe_order(centre):
+            value = exact_at(centre + direction * step)
+            if value is not None and value < error:
+                break  # downhill: follow it (a local descent, not a global search)
+        else:
+            return  # neither neighbour is lower (or the budget is spent)
+        position, error = centre + direction * step, value
+        while True:
+            value = exact_at(position + direction * step)
+            if value is None or value >= error:
+                return
+            position, error = position + direction * step, value
+
+    def probe_order(self, centre: float) -> tuple[int, int]:
+        """(−1, +1) or (+1, −1): the side whose nearest approximate sample is lower first."""
+        approx = [(s.alpha, s.mse) for s in self.samples if s.stage == "approx"]
+        below = [(centre - a, v) for a, v in approx if a < centre]
+        above = [(a - centre, v) for a, v in approx if a > centre]
+        if below and above and min(above)[1] < min(below)[1]:
+            return (1, -1)
+        return (-1, 1)

@@ -127,9 +127,10 @@ properties:
       refines:
         type: integer
         minimum: 1
-        default: 3
+        default: 5
         description: >-
-          at most this many refining exact solves after the anchors
+          at most this many refining exact solves after the anchors: the approximate
+          minimiser, its neighbours at xtol/2 and the steps downhill from there
           (shaperep.spectral.alpha.MAX_REFINE)
     additionalProperties: false
   mse_vs_k:
