@@ -127,6 +127,10 @@ def test_solver_jobs_are_prioritised_by_expected_work():
     assert plan.priority("centaur", "tuned-conformal") > searches["centaur"]
     assert max(plan.priority(m, meth) for m in plan.meshes for meth in plan.methods) < \
         PRIORITY_MESH
+    # the gallop job (the tables wait for it) before the figures (priority 0): its work is
+    # 24 poses × 5 bases × 0.06 horse solves (n = 8431, k = 300)
+    assert plan.gallop_priority() == pytest.approx(24 * 5 * 0.06 * 8431 * 300 / 1e6)
+    assert 0 < plan.gallop_priority() < searches["horse"]
 
 
 @pytest.mark.parametrize(("change", "fragment"), [

@@ -27,21 +27,12 @@ from typing import Any
 
 from shaperep import registry
 from shaperep.errors import OptionError, ShapeRepError
-from shaperep.geometry import catalog
 from shaperep.harness import plan_checks
 from shaperep.harness.collections import expand
 from shaperep.harness.panels import Panels
 from shaperep.harness.request import RunRequest
+from shaperep.harness.schedule import PRIORITY_MESH, SOLVES_POSE, request_priority, work
 from shaperep.harness.sweep import Sweep
-
-PRIORITY_MESH = 1000
-"""Priority of the mesh jobs: cheap, and every other job waits for one."""
-SOLVES_SEARCH = 8
-"""Exact solves of an α search, for its priority (:data:`shaperep.spectral.alpha.MAX_REFINE`
-+ 5 at most)."""
-SOLVES_FIT = 30
-"""Solve-equivalents of a fitted method's fit, for its priority (an order of magnitude:
-tuned-conformal on the centaur took ≈ 70 basis solves' time in the paper run)."""
 
 
 class PlanError(ShapeRepError):
@@ -158,18 +149,9 @@ class WorkflowPlan:
                 if self.request(m, meth).method.searches_alpha]
 
     def priority(self, mesh: str, method: str, alpha: Any = "config") -> float:
-        """Scheduling priority of the job solving (mesh, method): its expected work in units of
-        10⁶ vertex·pairs (n·k per exact solve, :data:`SOLVES_SEARCH` solves for an α search,
-        :data:`SOLVES_FIT` for a fitted method), so the longest jobs start first and both cores
-        stay busy to the end. n: the registry's vertex count, else 10·k. Below
-        :data:`PRIORITY_MESH`, the mesh jobs' priority (they unblock everything)."""
-        request = self.request(mesh, method, alpha)
-        entry, k = catalog.registry().get(request.mesh.spec), request.evaluation.k
-        n = entry.vertices if entry is not None else 10 * k
-        plugin = registry.get(request.method.name)
-        solves = SOLVES_FIT if plugin.fitted else \
-            SOLVES_SEARCH if request.method.searches_alpha else 1
-        return min(solves * n * k / 1e6, PRIORITY_MESH - 1)
+        """Scheduling priority of the job solving (mesh, method): its expected work
+        (:func:`~shaperep.harness.schedule.request_priority`)."""
+        return request_priority(self.request(mesh, method, alpha))
 
     def k_of(self, mesh: str) -> int:
         return int(self.all_meshes[mesh]["k"])
@@ -387,6 +369,12 @@ class WorkflowPlan:
     def gallop_requests(self) -> dict[str, dict[str, Any]]:
         return {meth: self.request(self.gallop["reference"], meth).to_dict()
                 for meth in self.gallop["methods"]} if self.gallop else {}
+
+    def gallop_priority(self) -> float:
+        """poses × bases × :data:`SOLVES_POSE` reference solves (the tables wait for it)."""
+        g = self.gallop
+        return work(self.request(g["reference"], g["methods"][0]),
+                    len(g["poses"]) * len(g["methods"]) * SOLVES_POSE) if g else 0.0
 
     def gallop_view(self) -> dict[str, Any]:
         return self.meshes[self.gallop["reference"]].get("view", {}) if self.gallop else {}

@@ -13,6 +13,7 @@ if PLAN.gallop:
             "results/logs/scores/gallop.log",
         benchmark:
             "results/benchmarks/gallop.tsv"
+        priority: PLAN.gallop_priority()
         conda:
             "../envs/shaperep.yaml"
         threads: 1
