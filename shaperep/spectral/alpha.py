@@ -185,7 +185,7 @@ class _SubspaceSearch:
         self.samples: list[AlphaSample] = []
         self.exact: dict[float, tuple[Eigenbasis, float]] = {}
         self.approx: dict[tuple, float] = {}
-        self.models: dict[tuple[float, ...], ReducedModel] = {}
+        self.models: dict[tuple[float, ...], ReducedModel] = {}  # one per bracket interval
         s0, m0 = build(0.0)
         s1, m1 = build(1.0)
         self.s0 = s0
@@ -222,8 +222,6 @@ class _SubspaceSearch:
             # scipy's economic QR in place: half the time of numpy's on n × 2.2k
             u, _ = scipy.linalg.qr(stacked, mode="economic", overwrite_a=True,
                                    check_finite=False)
-            if len(self.models) >= 3:
-                self.models.pop(next(iter(self.models)))
             self.models[anchors] = ReducedModel(self.mesh, u, self.k, self.projection,
                                                 self.measure,
                                                 self.s0 if self.fixed_stiffness else None)
